@@ -258,13 +258,30 @@ fn richardson_lucy_conserves_flux_stays_non_negative_and_sharpens() {
     let mut last = p_in;
     let mut line = format!("RL: PSNR input {p_in:.2} dB");
     for n in [1, 2, 4, 8, 16] {
-        let rl = RichardsonLucy::new(n);
+        let rl = RichardsonLucy::new(n).objective_every(1);
         let (out, rep) = rl.restore(&measured, &h).unwrap();
         let rel = (out.sum() - flux).abs() / flux;
         assert!(rel < 1e-9, "{n}: flux {rel:e}");
         assert!(out.iter().all(|v| *v >= 0.0), "{n}: negative value");
         assert_eq!(rep.iterations, n);
         assert_eq!(rep.objective.len(), n + 1);
+        assert_eq!(rep.objective_at, (0..=n).collect::<Vec<_>>());
+        // a strided record holds the same values at its iterates and the last
+        let (strided_out, strided) = RichardsonLucy::new(n)
+            .objective_every(3)
+            .restore(&measured, &h)
+            .unwrap();
+        assert_eq!(strided_out, out, "{n}: recording changed the estimate");
+        let mut at: Vec<usize> = (0..n).step_by(3).collect();
+        at.push(n);
+        assert_eq!(strided.objective_at, at);
+        for (k, v) in strided.objective_at.iter().zip(&strided.objective) {
+            let full = rep.objective[*k];
+            assert!(
+                (v - full).abs() <= 1e-12 * full.abs(),
+                "{n}: {k}: {v} vs {full}"
+            );
+        }
         // the I-divergence falls at every iteration
         assert!(
             rep.objective.windows(2).all(|w| w[1] <= w[0]),

@@ -87,11 +87,16 @@ pub struct RestoreReport {
     pub residual: f64,
     /// Wall-clock time in seconds.
     pub seconds: f64,
-    /// The objective of an iterative method at iterate `k = 0..=iterations`
-    /// (index 0 is the starting point): the I-divergence
+    /// The objective of an iterative method at the iterates listed in
+    /// [`RestoreReport::objective_at`]: the I-divergence
     /// `Σ y·ln(y/(h⊛x)) − y + h⊛x` for Richardson–Lucy, the TV-regularised
     /// least-squares objective for [`TotalVariation`]; empty for Wiener.
     pub objective: Vec<f64>,
+    /// The iterate of each [`RestoreReport::objective`] entry (0 is the
+    /// starting point): every iterate `0..=iterations` for TV, every
+    /// [`RichardsonLucy::objective_every`]-th and the last for
+    /// Richardson–Lucy.
+    pub objective_at: Vec<usize>,
 }
 
 /// A deconvolution method.

@@ -14,9 +14,11 @@
 //!   [`Boundary::Taper`] the flux of the tapered image.
 //! - Each iteration lowers the I-divergence `Σ y·ln(y/(h⊛x)) − y + h⊛x`
 //!   (the negative Poisson log-likelihood up to a constant), which
-//!   [`RestoreReport::objective`] records; RL does not regularise, so after
-//!   many iterations it amplifies noise: the iteration count is the
-//!   regulariser.
+//!   [`RestoreReport::objective`] records at every
+//!   [`RichardsonLucy::objective_every`]-th iterate and at the last one
+//!   (default every [`DEFAULT_OBJECTIVE_EVERY`]-th: the log per pixel costs
+//!   about a fifth of an iteration). RL does not regularise, so after many
+//!   iterations it amplifies noise: the iteration count is the regulariser.
 //! - Stops after [`RichardsonLucy::iterations`] or, when
 //!   [`RichardsonLucy::tolerance`] is set, once the relative change
 //!   `Σ|x_{k+1} − x_k| / Σ x_k` falls below it.
@@ -33,6 +35,10 @@ use std::time::Instant;
 /// Largest iteration count accepted.
 pub const MAX_RL_ITERATIONS: usize = 100_000;
 
+/// Default stride of the recorded I-divergence (iterates 0, 10, 20, … and
+/// the last).
+pub const DEFAULT_OBJECTIVE_EVERY: usize = 10;
+
 /// Richardson–Lucy settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RichardsonLucy {
@@ -42,6 +48,9 @@ pub struct RichardsonLucy {
     pub tolerance: Option<f64>,
     /// Edge handling.
     pub boundary: Boundary,
+    /// The I-divergence is recorded at iterates `0, k, 2k, …` and at the
+    /// last one, `k` = this stride (≥ 1; 1 records every iterate).
+    pub objective_every: usize,
 }
 
 impl RichardsonLucy {
@@ -51,7 +60,15 @@ impl RichardsonLucy {
             iterations,
             tolerance: None,
             boundary: Boundary::Periodic,
+            objective_every: DEFAULT_OBJECTIVE_EVERY,
         }
+    }
+
+    /// The same settings recording the I-divergence every `k`-th iterate
+    /// (and at the last).
+    pub fn objective_every(mut self, k: usize) -> Self {
+        self.objective_every = k;
+        self
     }
 
     /// The same settings with an early stop at relative change `tol`.
@@ -72,6 +89,13 @@ impl RichardsonLucy {
                 "richardson_lucy.iterations",
                 self.iterations,
                 format!("must be in 1..={MAX_RL_ITERATIONS}"),
+            ));
+        }
+        if self.objective_every == 0 {
+            return Err(Error::invalid(
+                "richardson_lucy.objective_every",
+                self.objective_every,
+                "must be at least 1 (1 records the I-divergence at every iterate)",
             ));
         }
         if let Some(t) = self.tolerance {
@@ -137,14 +161,23 @@ impl Deconvolver for RichardsonLucy {
         problem.data.par_iter_mut().for_each(|v| *v = v.max(0.0));
         let n = problem.data.len();
         let (rows, cols) = (problem.fft.rows(), problem.fft.cols());
-        let flux: f64 = problem.data.par_iter().sum();
+        // row sums, then their sum in order: the same flux (and so the same
+        // estimate, to the bit) on every run, however rayon splits the work
+        let row_flux: Vec<f64> = problem
+            .data
+            .par_chunks(cols)
+            .map(|r| r.iter().sum())
+            .collect();
+        let flux: f64 = row_flux.iter().sum();
         let mut x = vec![flux / n as f64; n];
         let mut hx = vec![0.0; n];
         let mut spec = problem.fft.work_spectrum();
         let data = std::mem::take(&mut problem.data);
         // below this the model counts as zero (rounding of the FFT convolution)
         let floor = 1e-12 * data.iter().fold(0.0f64, |m, v| m.max(*v));
-        let mut objective = Vec::with_capacity(self.iterations + 1);
+        let every = self.objective_every;
+        let mut objective = Vec::with_capacity(self.iterations / every + 2);
+        let mut objective_at = Vec::with_capacity(self.iterations / every + 2);
         let mut done = 0;
         // per-row I-divergence of the current model, written by the row
         // pass that also forms the ratio y/(h⊛x) (one pass for both)
@@ -156,28 +189,28 @@ impl Deconvolver for RichardsonLucy {
         if flux > 0.0 {
             let otf = &problem.otf;
             let fft = &mut problem.fft;
-            // h ⊛ x of the flat start
-            fft.filter_with(
-                rows_of(&x, cols),
-                otf,
-                &mut spec,
-                &mut hx,
-                |_, b, h| apply_otf(b, h, false),
-                copy,
-            );
+            // h ⊛ x of the flat start is the same flat image (unit-sum PSF,
+            // periodic working grid), so it needs no transform
+            hx.fill(flux / n as f64);
             while done < self.iterations {
+                let record = done.is_multiple_of(every);
                 let (data, hx_ref, row_div) = (&data, &hx, &row_div);
                 let ratio_rows = move |y: usize, dst: &mut [f64]| {
                     let (ys, ms) = (
                         &data[y * cols..(y + 1) * cols],
                         &hx_ref[y * cols..(y + 1) * cols],
                     );
-                    let mut div = 0.0;
                     for ((r, y), m) in dst.iter_mut().zip(ys).zip(ms) {
                         *r = if *m > floor { y / m } else { 0.0 };
-                        div += divergence_term(*y, *m);
                     }
-                    row_div[y].store(div.to_bits(), Ordering::Relaxed);
+                    if record {
+                        let div: f64 = ys
+                            .iter()
+                            .zip(ms)
+                            .map(|(y, m)| divergence_term(*y, *m))
+                            .sum();
+                        row_div[y].store(div.to_bits(), Ordering::Relaxed);
+                    }
                 };
                 // x ← x·max(ĥ ⊛ ratio, 0), with the L1 change and the old sum
                 let update = |_: usize, xs: &mut [f64], back: &[f64]| {
@@ -198,12 +231,15 @@ impl Deconvolver for RichardsonLucy {
                     |_, b, h| apply_otf(b, h, true),
                     update,
                 );
-                objective.push(
-                    row_div
-                        .iter()
-                        .map(|d| f64::from_bits(d.load(Ordering::Relaxed)))
-                        .sum(),
-                );
+                if record {
+                    objective.push(
+                        row_div
+                            .iter()
+                            .map(|d| f64::from_bits(d.load(Ordering::Relaxed)))
+                            .sum(),
+                    );
+                    objective_at.push(done);
+                }
                 done += 1;
                 fft.filter_with(
                     rows_of(&x, cols),
@@ -220,6 +256,7 @@ impl Deconvolver for RichardsonLucy {
                 }
             }
             objective.push(divergence(&data, &hx));
+            objective_at.push(done);
         } else {
             // zero data: the estimate stays zero
             hx.fill(0.0);
@@ -233,6 +270,7 @@ impl Deconvolver for RichardsonLucy {
                 residual,
                 seconds: start.elapsed().as_secs_f64(),
                 objective,
+                objective_at,
             },
         ))
     }
@@ -252,6 +290,11 @@ mod tests {
         assert!(err < 1e-12, "{err}");
         assert_eq!(rep.iterations, 1);
         assert_eq!(rep.objective.len(), 2);
+        assert_eq!(rep.objective_at, vec![0, 1]);
+        assert!(RichardsonLucy::new(2)
+            .objective_every(0)
+            .restore(&img, &delta)
+            .is_err());
         let zero = RichardsonLucy::new(3)
             .restore(&Array2::zeros((4, 4)), &delta)
             .unwrap();

@@ -226,6 +226,7 @@ impl Deconvolver for TotalVariation {
                 iterations: self.iterations,
                 residual,
                 seconds: start.elapsed().as_secs_f64(),
+                objective_at: (0..objective.len()).collect(),
                 objective,
             },
         ))

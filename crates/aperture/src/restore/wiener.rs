@@ -562,6 +562,7 @@ impl Deconvolver for Wiener {
                 residual,
                 seconds: start.elapsed().as_secs_f64(),
                 objective: Vec::new(),
+                objective_at: Vec::new(),
             },
         ))
     }
