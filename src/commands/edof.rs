@@ -16,7 +16,8 @@ use aperture::dof::object_distance_for_w20_m;
 use aperture::edof::log_asphere_for_range;
 use aperture::edof::study::{
     fft_exact_f_number, harmonic_focus_m, range_above, square_cubic_pupil, stopped_down_f_number,
-    worst_case, DepthScore, PsfBank, QualityRow, ScoredDistance, StudyCamera, StudyPrior,
+    worst_case, DepthScore, DetectorPixel, PsfBank, QualityRow, ScoredDistance, StudyCamera,
+    StudyPrior,
 };
 use aperture::imaging::formation::FocusedLens;
 use aperture::noise::NoiseModel;
@@ -160,12 +161,9 @@ pub fn frame(
         settings.bits,
         settings.seed,
     )?;
-    let camera = StudyCamera::new(
-        lens,
-        sys.sampling.pupil_samples,
-        sys.sampling.padding,
-        noise,
-    );
+    let (padding, pixel) = study_pixels(sys);
+    let camera =
+        StudyCamera::new(lens, sys.sampling.pupil_samples, padding, noise).with_pixel(pixel);
     camera.validate()?;
     let distances_m = match depth {
         // the layers of the map: evenly spaced in 1/z over its range (near to far)
@@ -188,6 +186,22 @@ pub fn frame(
         prior: prior_of(&settings.prior),
         settings: settings.clone(),
     })
+}
+
+/// The study's pixels: with a `[detector]`, box pixels of its pitch and
+/// fill factor, i.e. `λ·N0/pitch` pixels per `λ·N0` (the `[sampling]`
+/// padding then only matters to the other commands); without one, point
+/// samples of `λ·N0/Q`. Returns (pixels per `λ·N0`, pixel model).
+fn study_pixels(sys: &aperture::system::System) -> (f64, DetectorPixel) {
+    match &sys.detector {
+        Some(d) => (
+            sys.spectrum.reference_m * sys.f_number / d.pixel_pitch_m,
+            DetectorPixel::Box {
+                fill_factor: d.fill_factor,
+            },
+        ),
+        None => (sys.sampling.padding, DetectorPixel::Point),
+    }
 }
 
 /// A bank of `pupil` at `f_number`, raising the pupil sampling when the
@@ -226,7 +240,10 @@ fn bank_with(
             &frame.distances_m,
             frame.camera.lens.focus_m,
         ) {
-            Ok(b) => return Ok((b, cam.pupil_samples)),
+            Ok(b) => {
+                let n = b.pupil_samples;
+                return Ok((b, n));
+            }
             Err(Error::Undersampled { needed_samples, .. })
                 if needed_samples > cam.pupil_samples && needed_samples <= MAX_PUPIL_SAMPLES =>
             {
@@ -787,6 +804,7 @@ pub fn summary(design: &Design, r: &StudyResult) -> Value {
         "w20_at_ends_waves": [sig(lens.w20_waves(f.near_m)), sig(lens.w20_waves(f.far_m))],
         "distances_m": f.distances_m.iter().map(|z| sig(*z)).collect::<Vec<_>>(),
         "scene": { "source": f.settings.scene.as_ref().map(|p| p.display().to_string()).unwrap_or_else(|| format!("target:{}", f.settings.target)), "shape": [f.scene.nrows(), f.scene.ncols()], "sample_um": sig(f.camera.sample_m() * 1e6) },
+        "detector": pixel_json(&f.camera),
         "noise": { "full_well_e": f.settings.full_well_e, "read_noise_e": f.settings.read_noise_e, "bits": f.settings.bits, "seed": f.settings.seed },
         "restoration": { "method": "wiener", "prior": f.settings.prior, "filter_distance_m": sig(lens.focus_m), "note": "one filter per design, built for its PSF at the focus distance and applied at every distance" },
         "threshold_db": f.settings.threshold_db,
@@ -916,7 +934,7 @@ pub fn run(a: &EdofArgs, quiet: bool) -> Result<()> {
         settings.target = t.clone();
     }
     let sys = &design.system;
-    let sample_m = sys.spectrum.reference_m * sys.f_number / sys.sampling.padding;
+    let sample_m = sys.spectrum.reference_m * sys.f_number / study_pixels(sys).0;
     let color = crate::color::mode(&a.color)?;
     let scene = load_scene(&settings, sample_m, color)?;
     let depth = match &a.depth {
@@ -979,4 +997,16 @@ pub fn run(a: &EdofArgs, quiet: bool) -> Result<()> {
         crate::say!("wrote {}", a.out.join("summary.json").display());
     }
     Ok(())
+}
+
+/// The pixel model of `summary.json`.
+fn pixel_json(c: &StudyCamera) -> serde_json::Value {
+    match c.pixel {
+        DetectorPixel::Point => {
+            json!({ "pixel": "point", "pitch_um": sig(c.sample_m() * 1e6), "pixels_per_lambda_n": c.padding, "note": "point samples of the optical image (no [detector] in the design)" })
+        }
+        DetectorPixel::Box { fill_factor } => {
+            json!({ "pixel": "box", "pitch_um": sig(c.sample_m() * 1e6), "fill_factor": fill_factor, "pixels_per_lambda_n": sig(c.padding), "psf_samples_per_pixel": c.oversampling(c.lens.f_number), "note": "the optical image integrated over each pixel's active area (side pitch·√fill_factor), computed alias-free and sampled at the pixel centres" })
+        }
+    }
 }

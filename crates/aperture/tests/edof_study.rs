@@ -304,3 +304,101 @@ fn fitted_prior_runs_on_the_clear_lens() {
         println!("fitted prior, cubic α=8: {e}");
     }
 }
+
+/// The centred DFT `Σ psf·exp(−i2π(kx·(x − C/2)/C))` of a bank PSF along
+/// `fy = 0` at `kx` (real for a symmetric PSF).
+fn otf_along_x(psf: &Array2<f64>, kx: usize) -> Complex64 {
+    let (r, c) = psf.dim();
+    let tau = 2.0 * std::f64::consts::PI;
+    let mut sum = Complex64::default();
+    for i in 0..r {
+        for j in 0..c {
+            let x = j as f64 - (c / 2) as f64;
+            sum += psf[[i, j]] * Complex64::from_polar(1.0, -tau * kx as f64 * x / c as f64);
+        }
+    }
+    sum
+}
+
+/// The transfer function of a box-pixel detector behind a perfect circular
+/// lens, sampled at its pixels, along `fy = 0`: the aliased sum
+/// `Σ_{m,n} MTF(Q·|(fx + m, n)|)·sinc(a·(fx + m))·sinc(a·n)` (fx in cycles
+/// per pixel, cutoff `1/Q` cycles per pixel, active side `a = √ff` pixels).
+fn box_pixel_transfer(fx: f64, q: f64, fill: f64) -> f64 {
+    let a = fill.sqrt();
+    let mut h = 0.0;
+    for m in -4i32..=4 {
+        for n in -4i32..=4 {
+            let (u, v) = (fx + m as f64, n as f64);
+            h += aperture::analytic::circular_mtf(q * (u * u + v * v).sqrt())
+                * aperture::detector::sinc(a * u)
+                * aperture::detector::sinc(a * v);
+        }
+    }
+    h
+}
+
+#[test]
+fn box_pixels_alias_and_integrate_like_the_analytic_detector() {
+    use aperture::edof::study::{DetectorPixel, PsfBank};
+    let side = 64;
+    let mut worst = 0.0f64;
+    // q = 1: 2 fine samples per pixel; q = 0.7: 3 (260 pupil samples make
+    // the grid 546, FFT-exact); q = 0.7071: no exact grid, matrix Fourier
+    // transform; fill factors 1, 0.5 and 0.25 (the y aliases only vanish at 1)
+    for (q, fill, fft) in [
+        (1.0, 1.0, true),
+        (1.0, 0.25, true),
+        (0.7, 1.0, true),
+        (0.7071, 1.0, false),
+        (2.5, 0.5, true),
+    ] {
+        let mut cam = camera(256).with_pixel(DetectorPixel::Box { fill_factor: fill });
+        cam.padding = q;
+        let bank = PsfBank::new(
+            &cam,
+            &Pupil::circle(),
+            N0,
+            (side, side),
+            &[FOCUS_M],
+            FOCUS_M,
+        )
+        .unwrap();
+        assert_eq!(bank.fft_grid, fft, "q {q}: FFT grid");
+        let psf = &bank.filter_psf;
+        assert!((psf.sum() - 1.0).abs() < 1e-12);
+        let dc = box_pixel_transfer(0.0, q, fill);
+        for kx in [0usize, 4, 8, 16, 24, 32] {
+            let fx = kx as f64 / side as f64;
+            let got = otf_along_x(psf, kx);
+            let want = box_pixel_transfer(fx, q, fill) / dc;
+            // an even window has one more sample left of centre than right:
+            // the tail it cuts leaves an imaginary part of order 1e-6
+            assert!(got.im.abs() < 1e-5, "q {q}: imaginary part {}", got.im);
+            worst = worst.max((got.re - want).abs());
+            assert!(
+                (got.re - want).abs() < 1e-3,
+                "q {q} fill {fill} fx {fx}: {:.5} vs analytic {want:.5}",
+                got.re
+            );
+        }
+    }
+    eprintln!("box pixels: worst |H − analytic| = {worst:.2e}");
+    // the box changes the point-sampled answer: at q = 1 the pixel MTF at
+    // Nyquist is sinc(0.5) = 0.64, times the aliased optics
+    let point = PsfBank::new(
+        &camera(256),
+        &Pupil::circle(),
+        N0,
+        (side, side),
+        &[FOCUS_M],
+        FOCUS_M,
+    )
+    .unwrap();
+    let h_point = otf_along_x(&point.filter_psf, 16).re;
+    let want_point = aperture::analytic::circular_mtf(2.0 * 0.25);
+    assert!(
+        (h_point - want_point).abs() < 4e-3,
+        "{h_point} vs {want_point}"
+    );
+}

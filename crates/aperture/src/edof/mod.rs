@@ -30,6 +30,7 @@
 
 pub mod cubic;
 pub mod log_asphere;
+pub mod pixel;
 pub mod study;
 
 pub use cubic::{

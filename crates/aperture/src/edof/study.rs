@@ -14,10 +14,15 @@
 //!
 //! * **Scene.** An image with values in `[0, 1]`, read as the mean signal as
 //!   a fraction of the full well of [`StudyCamera::noise`] *at the camera's
-//!   own f-number*. One scene sample is one detector pixel and one PSF
-//!   sample, of pitch `λ·N/Q` ([`StudyCamera::sample_m`]), `N` the camera's
-//!   f-number and `Q` its padding. No pixel integration is modelled (the
-//!   pixel is a point sample of the optical image).
+//!   own f-number*. One scene sample is one detector pixel, of pitch
+//!   `p = λ·N0/Q` ([`StudyCamera::sample_m`]), `N0` the camera's f-number
+//!   and `Q` its padding (pixels per `λ·N0`).
+//! * **Pixels** ([`DetectorPixel`]). `Point` (the default): the pixel is a
+//!   point sample of the optical image, `Q ≥ 1`. `Box`: the pixel
+//!   integrates the optical image over a centred square of side `p·√ff`
+//!   and the optics are computed on a grid fine enough to be alias-free,
+//!   so the measurement aliases as a real detector does when `p > λN/2`
+//!   ([`super::pixel`]); `Q ≥ 0.1` (pixels up to `10·λ·N0`).
 //! * **Forward model.** The scene is treated as one period of a periodic
 //!   image: the PSF of the design at the scene's distance is folded
 //!   (wrapped) into the scene's period and applied by circular convolution
@@ -25,7 +30,11 @@
 //!   periodic model and keeps all the PSF's energy, even when the PSF is
 //!   wider than the scene. The restorer uses the same periodic model, so the
 //!   scores contain no edge artefacts — they are a best case for real edges.
-//! * **PSF.** Monochromatic, at the lens wavelength. When `M = n·Q·N/N0`
+//! * **PSF.** Monochromatic, at the lens wavelength, computed on a grid of
+//!   `s` samples per pixel (`s = 1` for point pixels; for box pixels the
+//!   smallest `s` with `s·Q·N/N0 ≥ 2`), folded into `s` times the scene's
+//!   period and, for box pixels, integrated and sampled as above. Below,
+//!   `Q` stands for `s·Q`. When `M = n·Q·N/N0`
 //!   is an even integer (always at the camera's own f-number with an even
 //!   `n·Q`; stopped-down f-numbers can be snapped to it with
 //!   [`fft_exact_f_number`]), the FFT grid of the pupil
@@ -96,6 +105,23 @@ pub const MIN_SCENE_SIDE: usize = 16;
 /// Largest scene side accepted.
 pub const MAX_SCENE_SIDE: usize = 4096;
 
+/// How a detector pixel samples the optical image (module doc).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum DetectorPixel {
+    /// A point sample at the pixel centre.
+    #[default]
+    Point,
+    /// The mean over a centred square active area of side `p·√fill_factor`
+    /// (`fill_factor` the area fraction in `(0, 1]`).
+    Box {
+        /// Area fill factor in `(0, 1]`.
+        fill_factor: f64,
+    },
+}
+
+/// Smallest padding (pixels per `λ·N0`) of a study with box pixels.
+pub const MIN_BOX_PADDING: f64 = 0.1;
+
 /// The camera of a study: lens, PSF sampling and detector noise.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StudyCamera {
@@ -107,6 +133,8 @@ pub struct StudyCamera {
     pub padding: f64,
     /// Detector noise; the scene value 1 fills the well at `N0`.
     pub noise: NoiseModel,
+    /// How a pixel samples the optical image.
+    pub pixel: DetectorPixel,
 }
 
 impl StudyCamera {
@@ -117,6 +145,24 @@ impl StudyCamera {
             pupil_samples,
             padding,
             noise,
+            pixel: DetectorPixel::Point,
+        }
+    }
+
+    /// The same camera with another pixel model.
+    pub fn with_pixel(mut self, pixel: DetectorPixel) -> Self {
+        self.pixel = pixel;
+        self
+    }
+
+    /// PSF samples per pixel for a design at `f_number`: 1 for point
+    /// pixels, the alias-free [`super::pixel::oversampling`] for box pixels.
+    pub fn oversampling(&self, f_number: f64) -> usize {
+        match self.pixel {
+            DetectorPixel::Point => 1,
+            DetectorPixel::Box { .. } => {
+                super::pixel::oversampling(self.padding * f_number / self.lens.f_number)
+            }
         }
     }
 
@@ -146,12 +192,32 @@ impl StudyCamera {
             ));
         }
         require_positive("camera.padding", self.padding)?;
-        if !(1.0..=16.0).contains(&self.padding) {
-            return Err(Error::invalid(
-                "camera.padding",
-                self.padding,
-                "must be in [1, 16]; 2 samples the intensity at Nyquist",
-            ));
+        match self.pixel {
+            DetectorPixel::Point => {
+                if !(1.0..=16.0).contains(&self.padding) {
+                    return Err(Error::invalid(
+                        "camera.padding",
+                        self.padding,
+                        "must be in [1, 16] for point pixels; 2 samples the intensity at Nyquist (box pixels allow down to 0.1)",
+                    ));
+                }
+            }
+            DetectorPixel::Box { fill_factor } => {
+                if !(MIN_BOX_PADDING..=16.0).contains(&self.padding) {
+                    return Err(Error::invalid(
+                        "camera.padding",
+                        self.padding,
+                        format!("pixels per λ·N0 must be in [{MIN_BOX_PADDING}, 16] (a pixel pitch from λ·N0/16 to 10·λ·N0)"),
+                    ));
+                }
+                if !(fill_factor > 0.0 && fill_factor <= 1.0) {
+                    return Err(Error::invalid(
+                        "detector.fill_factor",
+                        fill_factor,
+                        "must be in (0, 1] (area fraction of the pixel that collects light)",
+                    ));
+                }
+            }
         }
         self.noise.validate()
     }
@@ -231,13 +297,17 @@ struct Design<'a> {
     camera: &'a StudyCamera,
     pupil: SampledPupil,
     f_number: f64,
-    /// Side of the PSF window in samples (even).
+    /// PSF samples per pixel (1 for point pixels).
+    oversample: usize,
+    /// Fine samples per `λ·N` at the design's f-number: `s·Q·N/N0`.
+    fine_padding: f64,
+    /// Side of the PSF window in fine samples (even).
     window: usize,
-    /// The FFT plan when the FFT image grid (`M = n·Q` samples of `λN/Q`)
-    /// is exactly the scene's sample grid: the design at the camera's
-    /// f-number with an even integer `n·Q`. The whole FFT period is then
-    /// folded into the scene, which keeps all the energy and is much faster
-    /// than the matrix Fourier transform used otherwise.
+    /// The FFT plan when the FFT image grid (`M = n·Q` samples of `λN/Q`,
+    /// `Q` the fine padding) is exactly the fine sample grid: an even
+    /// integer `n·Q`. The whole FFT period is then folded into the scene,
+    /// which keeps all the energy and is much faster than the matrix
+    /// Fourier transform used otherwise.
     fft_plan: Option<crate::propagation::FocusPlan>,
 }
 
@@ -252,7 +322,9 @@ impl<'a> Design<'a> {
         pupil.validate()?;
         require_positive("f_number", f_number)?;
         let lens = &camera.lens;
-        let n = camera.pupil_samples;
+        let q = camera.padding * f_number / lens.f_number;
+        let s_min = camera.oversampling(f_number);
+        let (n, oversample) = fft_friendly_sampling(camera, q, s_min);
         let sampled = pupil.sample(n, lens.focal_length_m / f_number);
         if sampled.energy() <= 0.0 {
             return Err(Error::invalid(
@@ -261,14 +333,14 @@ impl<'a> Design<'a> {
                 "the pupil transmits nothing: check the mask or the obscuration",
             ));
         }
-        // replica period n·λ·N in samples of λ·N0/Q
-        let period = n as f64 * camera.padding * f_number / lens.f_number;
-        let cap = 4 * scene_dim.0.max(scene_dim.1);
+        let fine_padding = oversample as f64 * q;
+        // replica period n·λ·N in fine samples of λ·N0/(s·Q)
+        let period = n as f64 * fine_padding;
+        let cap = 4 * oversample * scene_dim.0.max(scene_dim.1);
         let mut window = (period.floor() as usize).min(cap).max(2);
         window -= window % 2;
-        let m = n as f64 * camera.padding * f_number / lens.f_number;
-        let m_int = m.round();
-        let fft_plan = if (m - m_int).abs() <= 1e-9 * m
+        let m_int = period.round();
+        let fft_plan = if (period - m_int).abs() <= 1e-9 * period
             && (m_int as usize).is_multiple_of(2)
             && m_int as usize <= MAX_FFT_GRID
         {
@@ -280,6 +352,8 @@ impl<'a> Design<'a> {
             camera,
             pupil: sampled,
             f_number,
+            oversample,
+            fine_padding,
             window,
             fft_plan,
         })
@@ -296,45 +370,99 @@ impl<'a> Design<'a> {
         )
     }
 
-    /// The PSF at distance `z`, folded into a `dim` period, unit sum.
-    fn folded_psf(&self, z: f64, dim: (usize, usize)) -> Result<Array2<f64>> {
-        if let Some(plan) = &self.fft_plan {
-            let engine = crate::psf::PsfEngine::with_plan(
+    /// The FFT engine of the design, when its FFT grid is the fine grid;
+    /// made once per bank, so that the base pupil field is computed once.
+    fn engine(&self) -> Option<crate::psf::PsfEngine<'_>> {
+        self.fft_plan.as_ref().map(|plan| {
+            crate::psf::PsfEngine::with_plan(
                 &self.pupil,
                 plan.clone(),
-                self.camera.padding,
+                self.fine_padding,
                 self.camera.lens.wavelength_m,
                 self.f_number,
-            );
-            return Ok(fold(&engine.psf(self.w20(z))?.data, dim));
+            )
+        })
+    }
+
+    /// The PSF at distance `z` on the scene's pixels, folded into a `dim`
+    /// period, unit sum; `engine` is [`Design::engine`].
+    fn folded_psf(
+        &self,
+        engine: Option<&crate::psf::PsfEngine<'_>>,
+        z: f64,
+        dim: (usize, usize),
+    ) -> Result<Array2<f64>> {
+        let s = self.oversample;
+        let optical = match engine {
+            Some(engine) => engine.psf(self.w20(z))?.data,
+            None => {
+                let grid =
+                    Grid::centred(self.window, self.camera.sample_m() / s as f64, Plane::Image);
+                mono_psf_on_grid(
+                    &self.pupil,
+                    1.0,
+                    self.w20(z),
+                    self.camera.lens.wavelength_m,
+                    self.f_number,
+                    &grid,
+                )?
+            }
+        };
+        let fine_dim = (s * dim.0, s * dim.1);
+        let mut folded = fold(&optical, fine_dim, (s * (dim.0 / 2), s * (dim.1 / 2)));
+        if let DetectorPixel::Box { fill_factor } = self.camera.pixel {
+            folded = super::pixel::integrate_box(&folded, s, fill_factor);
         }
-        let grid = Grid::centred(self.window, self.camera.sample_m(), Plane::Image);
-        let psf = mono_psf_on_grid(
-            &self.pupil,
-            1.0,
-            self.w20(z),
-            self.camera.lens.wavelength_m,
-            self.f_number,
-            &grid,
-        )?;
-        Ok(fold(&psf, dim))
+        let total = folded.sum();
+        if total > 0.0 {
+            folded /= total;
+        }
+        Ok(folded)
     }
 }
 
-/// Wraps `psf` (centre at `m/2`) into a `dim` period (centre at `dim/2`) and
-/// scales it to unit sum.
-fn fold(psf: &Array2<f64>, dim: (usize, usize)) -> Array2<f64> {
+/// Pupil samples searched above the camera's for an FFT-exact grid.
+const FFT_SEARCH_SAMPLES: usize = 64;
+
+/// The pupil samples `n` (from the camera's up to [`FFT_SEARCH_SAMPLES`]
+/// more) and PSF samples per pixel `s` (from `s_min` up to 2 more, box
+/// pixels only) that make the FFT grid `n·s·q` an even integer no larger
+/// than [`MAX_FFT_GRID`], so that the fast FFT path applies (`q` pixels per
+/// `λ·N` of the design). The smallest grid wins; `(camera's n, s_min)` when
+/// none does (the matrix Fourier transform is used then). More pupil
+/// samples only sample the same pupil finer, and more PSF samples per pixel
+/// only refine the alias-free grid, so the physics is unchanged.
+fn fft_friendly_sampling(camera: &StudyCamera, q: f64, s_min: usize) -> (usize, usize) {
+    let n0 = camera.pupil_samples;
+    let s_max = match camera.pixel {
+        DetectorPixel::Point => s_min,
+        DetectorPixel::Box { .. } => s_min + 2,
+    };
+    let mut best: Option<(f64, usize, usize)> = None;
+    for s in s_min..=s_max {
+        for n in n0..=n0 + FFT_SEARCH_SAMPLES {
+            let m = n as f64 * s as f64 * q;
+            let mi = m.round();
+            let exact = (m - mi).abs() <= 1e-9 * m && (mi as usize).is_multiple_of(2);
+            if exact && mi as usize <= MAX_FFT_GRID && best.is_none_or(|b| mi < b.0) {
+                best = Some((mi, n, s));
+                break;
+            }
+        }
+    }
+    best.map_or((n0, s_min), |(_, n, s)| (n, s))
+}
+
+/// Wraps `psf` (centre at `m/2`) into a `dim` period with its centre at
+/// `centre`.
+fn fold(psf: &Array2<f64>, dim: (usize, usize), centre: (usize, usize)) -> Array2<f64> {
     let (r, c) = dim;
     let (pr, pc) = psf.dim();
     let mut out = Array2::<f64>::zeros(dim);
     for ((i, j), v) in psf.indexed_iter() {
-        let y = (i as isize - (pr / 2) as isize + (r / 2) as isize).rem_euclid(r as isize);
-        let x = (j as isize - (pc / 2) as isize + (c / 2) as isize).rem_euclid(c as isize);
+        let y = (i as isize - (pr / 2) as isize + centre.0 as isize).rem_euclid(r as isize);
+        let x = (j as isize - (pc / 2) as isize + centre.1 as isize).rem_euclid(c as isize);
         out[[y as usize, x as usize]] += v;
-    }
-    let s = out.sum();
-    if s > 0.0 {
-        out /= s;
     }
     out
 }
@@ -346,6 +474,12 @@ fn fold(psf: &Array2<f64>, dim: (usize, usize)) -> Array2<f64> {
 pub struct PsfBank {
     /// f-number of the design (the camera's `N0`, or larger when stopped down).
     pub f_number: f64,
+    /// Samples across the pupil actually used (the camera's, or a few more
+    /// when that makes the fast FFT grid exact).
+    pub pupil_samples: usize,
+    /// Whether the PSFs came from the FFT grid (else from the matrix Fourier
+    /// transform).
+    pub fft_grid: bool,
     /// Signal relative to the camera at `N0`: `(N0/N)²`.
     pub light: f64,
     /// Distance the filter is built for (m).
@@ -439,13 +573,19 @@ impl PsfBank {
         }
         check_distance("filter_distance_m", filter_distance_m, f)?;
         let design = Design::new(camera, pupil, f_number, scene_dim)?;
-        let filter_psf = design.folded_psf(filter_distance_m, scene_dim)?;
+        let engine = design.engine();
+        let filter_psf = design.folded_psf(engine.as_ref(), filter_distance_m, scene_dim)?;
         let entries = distances_m
             .par_iter()
-            .map(|&z| Ok((z, design.w20(z), design.folded_psf(z, scene_dim)?)))
+            .map(|&z| {
+                let psf = design.folded_psf(engine.as_ref(), z, scene_dim)?;
+                Ok((z, design.w20(z), psf))
+            })
             .collect::<Result<Vec<_>>>()?;
         Ok(PsfBank {
             f_number,
+            pupil_samples: design.pupil.n(),
+            fft_grid: design.fft_plan.is_some(),
             light: (n0 / f_number).powi(2),
             filter_distance_m,
             filter_psf,
