@@ -58,7 +58,7 @@ fn frequency(k: usize, n: usize) -> f64 {
 /// In-place 2D complex DFT of a row-major `rows × cols` buffer (forward
 /// kernel `exp(−i2π(...))`, unnormalised), single-threaded (the study runs
 /// its PSFs in parallel).
-fn fft2(buf: &mut Vec<Complex64>, rows: usize, cols: usize, inverse: bool) {
+fn fft2(buf: &mut [Complex64], rows: usize, cols: usize, inverse: bool) {
     let mut t = vec![Complex64::default(); rows * cols];
     fft_rows(buf, cols, &plan(cols, inverse), false);
     transpose_into(buf, rows, cols, &mut t, rows, 0, false);
