@@ -19,7 +19,8 @@ pub struct MultiapertureFile {
     /// `[multiaperture]`.
     pub multiaperture: MultiapertureSection,
     /// Optional `[camera]`: the physical reference lens, for the
-    /// depth-of-field comparison (Brady eq. 10.3).
+    /// depth-of-field comparison (Brady eq. 10.3), and the lenslet spacing
+    /// for the parallax of `multiaperture simulate --depth`.
     pub camera: Option<CameraSection>,
 }
 
@@ -37,6 +38,9 @@ pub struct CameraSection {
     pub coc_pixels: Option<Spanned<f64>>,
     /// A near object distance to compare the blur at (m).
     pub near_object_m: Option<Spanned<f64>>,
+    /// Centre-to-centre spacing of neighbouring lenslets, mm (the parallax
+    /// baseline of `multiaperture simulate --depth`).
+    pub lens_pitch_mm: Option<Spanned<f64>>,
 }
 
 /// The validated `[camera]`.
@@ -52,6 +56,9 @@ pub struct Camera {
     pub coc_pixels: f64,
     /// Near object (m), if given.
     pub near_object_m: Option<f64>,
+    /// Lenslet centre-to-centre spacing (m), if given: the baseline between
+    /// neighbouring sub-imagers.
+    pub lens_pitch_m: Option<f64>,
 }
 
 /// `[multiaperture]`.
@@ -237,12 +244,17 @@ pub fn parse(text: &str, default_name: &str) -> Result<MultiapertureDesign, Vec<
             .near_object_m
             .as_ref()
             .map(|v| get("near_object_m", v, 1e-3, 1e9, "m"));
+        let lens_pitch = c
+            .lens_pitch_mm
+            .as_ref()
+            .map(|v| get("lens_pitch_mm", v, 1e-4, 1e5, "mm"));
         ok.then_some(Camera {
             focal_length_m: f * 1e-3,
             f_number: n,
             wavelength_m: lam * 1e-9,
             coc_pixels: coc,
             near_object_m: near,
+            lens_pitch_m: lens_pitch.map(|p| p * 1e-3),
         })
     });
     if !problems.is_empty() {
@@ -265,4 +277,29 @@ pub fn parse(text: &str, default_name: &str) -> Result<MultiapertureDesign, Vec<
         samples: samples.0 as usize,
         camera,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse;
+
+    const BASE: &str = "[multiaperture]\napertures_per_axis = 4\nmagnification = 0.25\npixel_pitch_lambda_fnum = 1.5\n[camera]\nfocal_length_mm = 20\nf_number = 2\nwavelength_nm = 550\n";
+
+    #[test]
+    fn lens_pitch_is_optional_and_in_millimetres() {
+        let d = parse(BASE, "t").unwrap();
+        assert_eq!(d.camera.unwrap().lens_pitch_m, None);
+        let d = parse(&format!("{BASE}lens_pitch_mm = 2.5\n"), "t").unwrap();
+        let p = d.camera.unwrap().lens_pitch_m.unwrap();
+        assert!((p - 2.5e-3).abs() < 1e-15, "{p}");
+    }
+
+    #[test]
+    fn a_non_positive_lens_pitch_names_the_key_and_line() {
+        let e = parse(&format!("{BASE}lens_pitch_mm = 0\n"), "t").unwrap_err();
+        assert_eq!(e.len(), 1);
+        assert_eq!(e[0].key, "camera.lens_pitch_mm");
+        assert_eq!(e[0].line, Some(9));
+        assert!(e[0].message.contains("mm"), "{}", e[0].message);
+    }
 }
