@@ -220,6 +220,15 @@ pub struct SimulateArgs {
     /// Colour images: luminance (Rec. 709), red, green or blue.
     #[arg(long, default_value = "luminance", value_parser = ["luminance", "red", "green", "blue"])]
     pub color: String,
+    /// Depth map (.npy, 2D float, object distance in metres per scene pixel, the scene's shape): each lenslet sees the scene with its parallax −b·f/(z·Δ) (needs [camera] lens_pitch_mm).
+    #[arg(long)]
+    pub depth: Option<PathBuf>,
+    /// Fixed-pattern non-uniformity GAIN_STD,OFFSET_STD: per-pixel gain 1 + GAIN_STD·N(0,1) (a fraction) and offset OFFSET_STD·N(0,1) (full-scale units) on every frame, seeded from --seed.
+    #[arg(long, value_name = "GAIN_STD,OFFSET_STD", allow_hyphen_values = true)]
+    pub fixed_pattern: Option<String>,
+    /// With --fixed-pattern: also write the flat field, gain.npy and offset.npy (float64, frames × rows × columns).
+    #[arg(long, requires = "fixed_pattern")]
+    pub write_flat_field: bool,
     /// Output folder.
     #[arg(long, default_value = "sim-out")]
     pub out: PathBuf,

@@ -14,6 +14,7 @@ mod report_scaling;
 mod report_superres;
 mod report_xz;
 mod scenes;
+mod simulate_options;
 mod superres;
 mod through_focus;
 mod validate;

@@ -11,8 +11,8 @@ use aperture::restore::{psnr, ssim};
 use aperture::superres::registration::{register_all, Background, Method, PhaseCorrelation};
 use aperture::superres::{
     bicubic_upsample, estimate_noise_sigma, interpolate_smooth, shift_and_add, shift_condition,
-    simulate, simulate::truth, Combine, Lambda, LeastSquares, MultiFrameOperator, Optics, Shift,
-    SuperresReport, TomboDesign,
+    simulate, simulate::truth, simulate_with_depth, Combine, Lambda, LeastSquares,
+    MultiFrameOperator, Optics, Shift, SuperresReport, TomboDesign,
 };
 use ndarray::Array2;
 use serde_json::{json, Value};
@@ -55,9 +55,21 @@ fn write_frame(path: &Path, a: &Array2<f64>, format: &str) -> Result<()> {
     Ok(())
 }
 
-/// `aperture multiaperture simulate`.
+/// `aperture multiaperture simulate`: with `--depth`, each lenslet sees the
+/// scene with its parallax (see [`super::simulate_options`]); with
+/// `--fixed-pattern`, a per-pixel gain and offset is applied to the frames.
+/// Every input is checked and everything computed before the first write.
 pub fn simulate_cmd(a: &SimulateArgs) -> Result<()> {
+    let fixed = a
+        .fixed_pattern
+        .as_deref()
+        .map(super::simulate_options::parse_fixed_pattern)
+        .transpose()?;
     let d = aperture_io::multiaperture::load(&a.design)?;
+    let geometry = match &a.depth {
+        Some(_) => Some(super::simulate_options::lenslet_geometry(&d, &a.design)?),
+        None => None,
+    };
     let scene = crate::color::read_one(
         &a.scene,
         crate::color::mode(&a.color)?,
@@ -74,17 +86,62 @@ pub fn simulate_cmd(a: &SimulateArgs) -> Result<()> {
     }
     // centre crop to a multiple of the scale
     let r0 = super::scenes::scale_of(&d)?;
-    let (sr, sc) = scene.dim();
-    let (scene, (y0, x0)) = super::scenes::centre_crop(&scene, sr / r0 * r0, sc / r0 * r0);
+    let full = scene.dim();
+    let (scene, (y0, x0)) = super::scenes::centre_crop(&scene, full.0 / r0 * r0, full.1 / r0 * r0);
     let (design, r) = tombo_design(&d, scene.dim(), a.seed)?;
-    let cap = simulate(&design, &scene)?;
+    let depth = match (&a.depth, geometry) {
+        (Some(p), Some(g)) => Some(super::simulate_options::load_depth(
+            p,
+            full,
+            scene.dim(),
+            g,
+            design.apertures_per_axis,
+        )?),
+        _ => None,
+    };
+    let mut cap = match &depth {
+        Some(z) => simulate_with_depth(&design, &scene, &z.range_m, &z.parallax)?,
+        None => simulate(&design, &scene)?,
+    };
+    // the shifts stated in shifts.csv: at the reference distance with a depth map
+    let (shifts, depth_json, mut warnings) = match &depth {
+        Some(z) => {
+            let (v, w) = z.summary(&cap.shifts)?;
+            (z.reference_shifts(&cap.shifts)?, v, w.into_iter().collect())
+        }
+        None => (cap.shifts.clone(), Value::Null, Vec::new()),
+    };
+    let pattern = match fixed {
+        Some(spec) => {
+            let p = super::simulate_options::fixed_pattern(
+                spec,
+                cap.frames.len(),
+                design.lowres,
+                a.seed,
+            )?;
+            cap.frames = p.apply(&cap.frames)?;
+            Some((spec, p))
+        }
+        None => None,
+    };
+    if let Some(((k, (i, j)), v)) = cap
+        .frames
+        .iter()
+        .enumerate()
+        .flat_map(|(k, f)| f.indexed_iter().map(move |(ij, v)| ((k, ij), *v)))
+        .find(|(_, v)| !v.is_finite())
+    {
+        bail!(
+            "frame {k}: pixel ({i}, {j}) = {v} is not finite; check the scene and --fixed-pattern"
+        );
+    }
     let truth_img = truth(&design, &scene)?;
     let ext = if a.format == "tiff32" { "tiff" } else { "png" };
     // everything computed: now write
     ensure_dir(&a.out)?;
     let mut shifts_csv = String::from("frame,file,dx_px,dy_px\n");
     let mut clamped = 0usize;
-    for (k, (f, sh)) in cap.frames.iter().zip(&cap.shifts).enumerate() {
+    for (k, (f, sh)) in cap.frames.iter().zip(&shifts).enumerate() {
         let name = format!("frame_{k:02}.{ext}");
         clamped += f.iter().filter(|v| !(0.0..=1.0).contains(*v)).count();
         write_frame(&a.out.join(&name), f, &a.format)?;
@@ -99,6 +156,17 @@ pub fn simulate_cmd(a: &SimulateArgs) -> Result<()> {
         1.0,
     )?;
     aperture_io::images::write_tiff_f32(&a.out.join("truth.tiff"), &truth_img)?;
+    if let (Some((_, p)), true) = (&pattern, a.write_flat_field) {
+        use super::simulate_options::stack;
+        aperture_io::arrays::write_npy3(&a.out.join("gain.npy"), &stack(&p.gain))?;
+        aperture_io::arrays::write_npy3(&a.out.join("offset.npy"), &stack(&p.offset))?;
+    }
+    let clamped = if a.format == "tiff32" { 0 } else { clamped };
+    if clamped > 0 && pattern.is_some() {
+        warnings.push(format!(
+            "{clamped} samples outside [0, 1] were clamped in the 16-bit PNG frames (the fixed-pattern offsets push dark pixels below 0); use --format tiff32 to keep them"
+        ));
+    }
     let summary = json!({
         "design": d.name,
         "frames": cap.frames.len(),
@@ -115,10 +183,17 @@ pub fn simulate_cmd(a: &SimulateArgs) -> Result<()> {
         "clean_std": sig(cap.clean_std),
         "seed": a.seed,
         "frame_format": a.format,
-        "samples_clamped_to_0_1": if a.format == "tiff32" { 0 } else { clamped },
+        "samples_clamped_to_0_1": clamped,
+        "shifts_source": if depth.is_some() { "design shifts plus the parallax at depth.reference_m" } else { "design shifts (an object at infinity)" },
+        "depth": depth_json,
+        "fixed_pattern": pattern.as_ref().map(|(spec, p)| super::simulate_options::fixed_pattern_summary(*spec, p, a.seed, a.write_flat_field)),
+        "warnings": warnings,
         "conventions": "shifts of frame k relative to frame 0 in low-resolution pixels, +x = columns, a positive shift moves content towards +x; circular boundaries; box pixels of the given fill factor; Gaussian noise σ = std(clean sub-images)·10^(−SNR/20); truth = the scene on the reconstruction grid (scale × sub-image size)",
     });
     write_json(&a.out.join("summary.json"), &summary)?;
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
     if a.json {
         crate::say!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
@@ -132,6 +207,30 @@ pub fn simulate_cmd(a: &SimulateArgs) -> Result<()> {
             cap.noise_sigma,
             a.out.display()
         );
+        if let Some(z) = &depth {
+            crate::say!(
+                "depth {} … {} m in {} layer(s): parallax spread {:.3} px; shifts.csv for the reference distance {} m",
+                sig(z.near_m),
+                sig(z.far_m),
+                z.layers,
+                summary["depth"]["parallax_spread_px"]
+                    .as_f64()
+                    .unwrap_or(f64::NAN),
+                sig(z.reference_m)
+            );
+        }
+        if let Some((spec, _)) = &pattern {
+            crate::say!(
+                "fixed pattern: gain std {}, offset std {}{}",
+                spec.gain_std,
+                spec.offset_std,
+                if a.write_flat_field {
+                    " (flat field in gain.npy, offset.npy)"
+                } else {
+                    ""
+                }
+            );
+        }
     }
     Ok(())
 }
