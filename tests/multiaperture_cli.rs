@@ -421,3 +421,543 @@ fn colour_frames_per_channel_and_single_channel() {
     assert_eq!(rgb.channels.len(), 3);
     assert_eq!(rgb.dim(), (64, 64));
 }
+
+// ---- multiaperture simulate --depth / --fixed-pattern ----
+
+/// The lenslet geometry of `tombo_design`: lens pitch 2.5 mm, lenslet focal
+/// length M·F = 5 mm, pixel pitch Δ = 1.5·λ·N = 1.65 µm; the parallax of one
+/// lens pitch at range z is p·f/(z·Δ) pixels.
+const LENS_PITCH_M: f64 = 2.5e-3;
+const LENSLET_FOCAL_M: f64 = 5e-3;
+const PIXEL_PITCH_M: f64 = 1.5 * 550e-9 * 2.0;
+
+fn px_per_pitch(z_m: f64) -> f64 {
+    LENS_PITCH_M * LENSLET_FOCAL_M / (z_m * PIXEL_PITCH_M)
+}
+
+/// The tombo example at 120 dB (noise ≈ 1e-6 of the signal std) with the
+/// physical lenslets; `camera` replaces the [camera] section.
+fn tombo_design(dir: &Path, name: &str, camera: &str) -> String {
+    let p = dir.join(format!("{name}.toml"));
+    std::fs::write(
+        &p,
+        format!(
+            "[multiaperture]\napertures_per_axis = 4\nmagnification = 0.25\npixel_pitch_lambda_fnum = 1.5\nfill_factor = 1.0\nsnr_db = 120\n{camera}"
+        ),
+    )
+    .unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+const CAMERA: &str =
+    "[camera]\nfocal_length_mm = 20\nf_number = 2.0\nwavelength_nm = 550\nlens_pitch_mm = 2.5\n";
+
+/// A smooth scene in [0.1, 0.9] with detail at all scales.
+fn test_scene(dim: (usize, usize)) -> ndarray::Array2<f64> {
+    ndarray::Array2::from_shape_fn(dim, |(i, j)| {
+        let (y, x) = (i as f64, j as f64);
+        0.5 + 0.2 * (0.31 * x + 0.17 * y).sin() * (0.23 * y - 0.07 * x).cos()
+            + 0.2 * (0.9 * x).sin() * (1.1 * y + 0.3).cos()
+    })
+}
+
+fn save_npy(dir: &Path, name: &str, a: &ndarray::Array2<f64>) -> String {
+    let p = dir.join(name);
+    ndarray_npy::write_npy(&p, a).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+/// Runs `multiaperture simulate DESIGN --scene SCENE --out DIR/out EXTRA…`;
+/// asserts success and returns the output folder, the summary and stderr.
+fn simulate_ok(
+    dir: &Path,
+    design: &str,
+    scene: &str,
+    out: &str,
+    extra: &[&str],
+) -> (std::path::PathBuf, Value, String) {
+    let o = dir.join(out);
+    let mut args = vec![
+        "multiaperture",
+        "simulate",
+        design,
+        "--scene",
+        scene,
+        "--out",
+        o.to_str().unwrap(),
+        "--quiet",
+    ];
+    args.extend(extra);
+    let (code, _, stderr) = aperture(dir, &args);
+    assert_eq!(code, Some(0), "{extra:?}: {stderr}");
+    let sum = json_of(&std::fs::read_to_string(o.join("summary.json")).unwrap());
+    (o, sum, stderr)
+}
+
+fn frames_of(out: &Path) -> Vec<ndarray::Array2<f64>> {
+    (0..16)
+        .map(|k| aperture_io::images::read_gray(&out.join(format!("frame_{k:02}.tiff"))).unwrap())
+        .collect()
+}
+
+fn shifts_of(out: &Path) -> Vec<(f64, f64)> {
+    std::fs::read_to_string(out.join("shifts.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            (c[2].parse().unwrap(), c[3].parse().unwrap())
+        })
+        .collect()
+}
+
+fn max_abs_diff(a: &ndarray::Array2<f64>, b: &ndarray::Array2<f64>) -> f64 {
+    assert_eq!(a.dim(), b.dim());
+    (a - b).fold(0.0f64, |m, v| m.max(v.abs()))
+}
+
+/// Design shift plus the analytic parallax −b·f/(z·Δ) of frame k = a·4 + b.
+fn expected_shift(k: usize, z_m: f64) -> (f64, f64) {
+    let (a, b) = ((k / 4) as f64, (k % 4) as f64);
+    let q = px_per_pitch(z_m);
+    (b / 4.0 - b * q, a / 4.0 - a * q)
+}
+
+/// The library's forward model of the design with these shifts (no noise):
+/// the oracle of "no depth map, shifts offset by the parallax".
+fn forward(scene: &ndarray::Array2<f64>, shifts: &[(f64, f64)]) -> Vec<ndarray::Array2<f64>> {
+    use aperture::superres::{MultiFrameOperator, Optics, Shift};
+    let s: Vec<Shift> = shifts.iter().map(|&(x, y)| Shift::new(x, y)).collect();
+    let optics = vec![
+        Optics::Diffraction {
+            cutoff_cyc_per_lowres_px: 1.5
+        };
+        s.len()
+    ];
+    let lowres = (scene.nrows() / 4, scene.ncols() / 4);
+    MultiFrameOperator::new(lowres, 4, 1.0, &s, &optics)
+        .unwrap()
+        .frames_of(scene)
+        .unwrap()
+}
+
+#[test]
+fn constant_depth_is_the_capture_shifted_by_the_analytic_parallax() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let design = tombo_design(d, "t", CAMERA);
+    let scene = test_scene((64, 64));
+    let scene_p = save_npy(d, "scene.npy", &scene);
+    let (plain, _, _) = simulate_ok(d, &design, &scene_p, "plain", &[]);
+    let f0 = frames_of(&plain);
+
+    // 1. at z = p·f/Δ the parallax is exactly one pixel per lens pitch: frame
+    // k = 4a + b is frame k of the plain capture moved by (−b, −a) pixels (circularly)
+    let z1 = LENS_PITCH_M * LENSLET_FOCAL_M / PIXEL_PITCH_M;
+    let depth = save_npy(d, "z1.npy", &ndarray::Array2::from_elem((64, 64), z1));
+    let (o1, s1, stderr) = simulate_ok(d, &design, &scene_p, "z1", &["--depth", &depth]);
+    assert!(!stderr.contains("warning"), "{stderr}");
+    let f1 = frames_of(&o1);
+    let mut worst = 0.0f64;
+    for (k, (sx, sy)) in shifts_of(&o1).into_iter().enumerate() {
+        let (ex, ey) = expected_shift(k, z1);
+        assert!(
+            (sx - ex).abs() < 1e-8 && (sy - ey).abs() < 1e-8,
+            "frame {k}: ({sx}, {sy}) vs ({ex}, {ey})"
+        );
+        let (a, b) = (k / 4, k % 4);
+        let rolled =
+            ndarray::Array2::from_shape_fn((16, 16), |(i, j)| f0[k][[(i + a) % 16, (j + b) % 16]]);
+        // 120 dB: the noise (σ ≈ 1e-7, drawn at the same positions in both runs) and f32 frames
+        let e = max_abs_diff(&f1[k], &rolled);
+        worst = worst.max(e);
+        assert!(e < 5e-6, "frame {k}: max |depth − rolled plain| = {e}");
+        if k == 15 {
+            assert!(
+                max_abs_diff(&f1[k], &f0[k]) > 0.05,
+                "the parallax moved nothing"
+            );
+        }
+    }
+    eprintln!("z = p·f/Δ: max |frame − rolled plain frame| = {worst:.2e}");
+    let dep = &s1["depth"];
+    assert_eq!(dep["layers"], 1);
+    assert!((dep["near_m"].as_f64().unwrap() / z1 - 1.0).abs() < 1e-9);
+    assert!((dep["reference_m"].as_f64().unwrap() / z1 - 1.0).abs() < 1e-9);
+    assert_eq!(dep["parallax_spread_px"].as_f64().unwrap(), 0.0);
+    assert_eq!(dep["single_shift_per_frame_valid"], true);
+    assert_eq!(s1["warnings"], serde_json::json!([]));
+
+    // 2. at 2 m the parallax is fractional (3.79 px per lens pitch): the frames are
+    // the forward model with the design shifts + the analytic parallax
+    let depth = save_npy(d, "z2.npy", &ndarray::Array2::from_elem((64, 64), 2.0));
+    let (o2, s2, _) = simulate_ok(d, &design, &scene_p, "z2", &["--depth", &depth]);
+    let expected: Vec<(f64, f64)> = (0..16).map(|k| expected_shift(k, 2.0)).collect();
+    for (k, ((sx, sy), (ex, ey))) in shifts_of(&o2).into_iter().zip(&expected).enumerate() {
+        assert!(
+            (sx - ex).abs() < 1e-8 && (sy - ey).abs() < 1e-8,
+            "frame {k}: ({sx}, {sy}) vs ({ex}, {ey})"
+        );
+        let l = &s2["depth"]["lenslets"][k];
+        let p = l["parallax_reference_px"][0].as_f64().unwrap();
+        assert!(
+            (p + (k % 4) as f64 * px_per_pitch(2.0)).abs() < 1e-8,
+            "frame {k}: {p}"
+        );
+    }
+    let mut worst2 = 0.0f64;
+    for (k, (f, e)) in frames_of(&o2)
+        .iter()
+        .zip(forward(&scene, &expected))
+        .enumerate()
+    {
+        let err = max_abs_diff(f, &e);
+        worst2 = worst2.max(err);
+        assert!(
+            err < 5e-6,
+            "frame {k}: max |depth − forward(shifted)| = {err}"
+        );
+    }
+    eprintln!("z = 2 m: max |frame − forward model with the parallax shifts| = {worst2:.2e}");
+    assert!(
+        (s2["depth"]["parallax_px_per_lens_pitch_at_1_m"]
+            .as_f64()
+            .unwrap()
+            / px_per_pitch(1.0)
+            - 1.0)
+            .abs()
+            < 1e-9
+    );
+}
+
+#[test]
+fn two_plane_depth_records_the_parallax_spread_and_warns() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let design = tombo_design(d, "t", CAMERA);
+    let scene = test_scene((64, 64));
+    let scene_p = save_npy(d, "scene.npy", &scene);
+    // left half at 1 m, right half at 4 m
+    let two = |near: f64, far: f64| {
+        ndarray::Array2::from_shape_fn((64, 64), |(_, j)| if j < 32 { near } else { far })
+    };
+    let depth = save_npy(d, "two.npy", &two(1.0, 4.0));
+    let (o, s, stderr) = simulate_ok(d, &design, &scene_p, "two", &["--depth", &depth]);
+    let dep = &s["depth"];
+    let get = |v: &Value| v.as_f64().unwrap();
+    assert_eq!(get(&dep["near_m"]), 1.0);
+    assert_eq!(get(&dep["far_m"]), 4.0);
+    assert_eq!(dep["layers"], 2);
+    // z_ref = 1/mean(1/z) = 1/(0.5·1 + 0.5·0.25) = 1.6 m
+    assert!((get(&dep["reference_m"]) - 1.6).abs() < 1e-9);
+    for k in 0..16 {
+        let l = &dep["lenslets"][k];
+        let (a, b) = ((k / 4) as f64, (k % 4) as f64);
+        for (key, z) in [("parallax_near_px", 1.0), ("parallax_far_px", 4.0)] {
+            let (px, py) = (get(&l[key][0]), get(&l[key][1]));
+            let q = px_per_pitch(z);
+            assert!(
+                (px + b * q).abs() < 1e-8 && (py + a * q).abs() < 1e-8,
+                "frame {k} {key}: ({px}, {py})"
+            );
+        }
+        let spread = (px_per_pitch(1.0) - px_per_pitch(4.0)) * a.hypot(b);
+        assert!((get(&l["spread_px"]) - spread).abs() < 1e-8, "frame {k}");
+    }
+    // the corner lenslet (3, 3): |d(1 m) − d(4 m)| = 7.576·0.75·3√2 = 24.106 px
+    let spread = (px_per_pitch(1.0) - px_per_pitch(4.0)) * 18f64.sqrt();
+    assert!(
+        (get(&dep["parallax_spread_px"]) - spread).abs() < 1e-8,
+        "{}",
+        dep["parallax_spread_px"]
+    );
+    assert!((spread - 24.1059).abs() < 1e-3);
+    assert_eq!(dep["parallax_spread_frame"], 15);
+    // the reference shift is 0.375·7.576·3√2 px from both planes' shifts
+    let worst = 0.375 * px_per_pitch(1.0) * 18f64.sqrt();
+    assert!((get(&dep["max_shift_error_px"]) - worst).abs() < 1e-8);
+    assert_eq!(dep["single_shift_per_frame_valid"], false);
+    let w = s["warnings"].as_array().unwrap();
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(w[0].as_str().unwrap().contains("invalid"), "{w:?}");
+    assert!(
+        stderr.contains("warning:") && stderr.contains("parallax"),
+        "{stderr}"
+    );
+    for (k, (sx, sy)) in shifts_of(&o).into_iter().enumerate() {
+        let (ex, ey) = expected_shift(k, 1.6);
+        assert!(
+            (sx - ex).abs() < 1e-8 && (sy - ey).abs() < 1e-8,
+            "frame {k}"
+        );
+    }
+    // the frames are the two layers, each captured with its own parallax, summed
+    let mask = |near: bool| {
+        ndarray::Array2::from_shape_fn(
+            (64, 64),
+            |(i, j)| if (j < 32) == near { scene[[i, j]] } else { 0.0 },
+        )
+    };
+    let sh = |z: f64| (0..16).map(|k| expected_shift(k, z)).collect::<Vec<_>>();
+    let (fa, fb) = (
+        forward(&mask(true), &sh(1.0)),
+        forward(&mask(false), &sh(4.0)),
+    );
+    let mut worst = 0.0f64;
+    for (k, f) in frames_of(&o).iter().enumerate() {
+        let err = max_abs_diff(f, &(&fa[k] + &fb[k]));
+        worst = worst.max(err);
+        assert!(err < 5e-6, "frame {k}: {err}");
+    }
+
+    eprintln!("two planes: max |frame − sum of the layer captures| = {worst:.2e}");
+
+    // 100 m and 110 m: a spread of 7.576·(1/100 − 1/110)·3√2 = 0.029 px, no warning
+    let depth = save_npy(d, "far.npy", &two(100.0, 110.0));
+    let (_, s, stderr) = simulate_ok(d, &design, &scene_p, "far", &["--depth", &depth]);
+    let spread = (px_per_pitch(100.0) - px_per_pitch(110.0)) * 18f64.sqrt();
+    assert!((get(&s["depth"]["parallax_spread_px"]) - spread).abs() < 1e-9);
+    assert!(spread < 0.05);
+    assert_eq!(s["depth"]["single_shift_per_frame_valid"], true);
+    assert_eq!(s["warnings"], serde_json::json!([]));
+    assert!(!stderr.contains("warning"), "{stderr}");
+}
+
+#[test]
+fn the_depth_map_is_cropped_with_the_scene_and_continuous_maps_are_layered() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let design = tombo_design(d, "t", CAMERA);
+    // 66×70 is cropped to 64×68 at offset (1, 1): row 0 and column 69 fall outside
+    let scene_p = save_npy(d, "scene.npy", &test_scene((66, 70)));
+    let z = ndarray::Array2::from_shape_fn(
+        (66, 70),
+        |(i, j)| if i == 0 || j == 69 { 1.0 } else { 3.0 },
+    );
+    let depth = save_npy(d, "z.npy", &z);
+    let (o, s, _) = simulate_ok(d, &design, &scene_p, "crop", &["--depth", &depth]);
+    assert_eq!(s["scene_crop"]["offset"], serde_json::json!([1, 1]));
+    assert_eq!(s["depth"]["near_m"].as_f64().unwrap(), 3.0);
+    assert_eq!(s["depth"]["far_m"].as_f64().unwrap(), 3.0);
+    // a map of the cropped shape is taken as it is: the same frames
+    let zc = ndarray::Array2::from_elem((64, 68), 3.0);
+    let depth_c = save_npy(d, "zc.npy", &zc);
+    let (oc, _, _) = simulate_ok(d, &design, &scene_p, "cropped", &["--depth", &depth_c]);
+    for (a, b) in frames_of(&o).iter().zip(frames_of(&oc)) {
+        assert_eq!(max_abs_diff(a, &b), 0.0);
+    }
+    // a continuous ramp (4352 distinct distances) is put on 64 layers even in 1/z
+    let ramp = ndarray::Array2::from_shape_fn((64, 68), |(i, j)| 1.0 + (i * 68 + j) as f64 * 1e-3);
+    let depth_r = save_npy(d, "ramp.npy", &ramp);
+    let (_, s, _) = simulate_ok(d, &design, &scene_p, "ramp", &["--depth", &depth_r]);
+    assert_eq!(s["depth"]["quantised"], true);
+    assert_eq!(s["depth"]["layers"], 64);
+    let (near, far) = (1.0, 1.0 + 4351e-3);
+    let q = 0.5 * (1.0 / near - 1.0 / far) / 63.0 * LENS_PITCH_M * 18f64.sqrt() * LENSLET_FOCAL_M
+        / PIXEL_PITCH_M;
+    assert!((s["depth"]["max_quantisation_error_px"].as_f64().unwrap() - q).abs() < 1e-8);
+}
+
+#[test]
+fn fixed_pattern_gain_and_offset_match_the_requested_spread() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let design = repo("examples/tombo.toml"); // 40 dB: the noise is the same in every run (same seed)
+    let scene_p = save_npy(d, "scene.npy", &test_scene((128, 128)));
+    let (plain, _, _) = simulate_ok(d, &design, &scene_p, "plain", &[]);
+    let f0 = frames_of(&plain);
+    let std_mean = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        (
+            (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt(),
+            m,
+        )
+    };
+    // gain only: frame / plain − 1 = g − 1 exactly, over the bright pixels (> 0.2)
+    let (o1, s1, _) = simulate_ok(d, &design, &scene_p, "gain", &["--fixed-pattern", "0.03,0"]);
+    let mut ratio = Vec::new();
+    for (a, b) in frames_of(&o1).iter().zip(&f0) {
+        for (x, y) in a.iter().zip(b) {
+            if *y > 0.2 {
+                ratio.push(x / y - 1.0);
+            }
+        }
+    }
+    assert!(ratio.len() > 10_000, "{} bright pixels", ratio.len());
+    let (sd, mean) = std_mean(&ratio);
+    eprintln!(
+        "gain only: std(frame/plain − 1) = {sd:.5} over {} bright pixels (0.03)",
+        ratio.len()
+    );
+    assert!((sd / 0.03 - 1.0).abs() < 0.03, "gain std {sd} vs 0.03");
+    assert!(
+        mean.abs() < 3.0 * 0.03 / (ratio.len() as f64).sqrt() + 1e-6,
+        "gain mean − 1 = {mean}"
+    );
+    let fp = &s1["fixed_pattern"];
+    assert_eq!(fp["gain_std"].as_f64().unwrap(), 0.03);
+    assert!((fp["measured_gain_std"].as_f64().unwrap() / 0.03 - 1.0).abs() < 0.03);
+    assert_eq!(fp["flat_field"], Value::Null);
+    assert!(!o1.join("gain.npy").exists());
+
+    // gain and offset with the flat field: frame = g·plain + o, and (frame − o)/g is the plain frame
+    let (o2, s2, _) = simulate_ok(
+        d,
+        &design,
+        &scene_p,
+        "both",
+        &["--fixed-pattern", "0.02,0.004", "--write-flat-field"],
+    );
+    let g: ndarray::Array3<f64> = ndarray_npy::read_npy(o2.join("gain.npy")).unwrap();
+    let off: ndarray::Array3<f64> = ndarray_npy::read_npy(o2.join("offset.npy")).unwrap();
+    assert_eq!(g.dim(), (16, 32, 32));
+    assert_eq!(off.dim(), (16, 32, 32));
+    let (gs, gm) = std_mean(&g.iter().map(|v| v - 1.0).collect::<Vec<_>>());
+    let (os, om) = std_mean(&off.iter().copied().collect::<Vec<_>>());
+    eprintln!("flat field: gain std {gs:.5} (0.02), offset std {os:.6} (0.004)");
+    assert!(
+        (gs / 0.02 - 1.0).abs() < 0.03 && gm.abs() < 1e-3,
+        "gain std {gs}, mean − 1 {gm}"
+    );
+    assert!(
+        (os / 0.004 - 1.0).abs() < 0.03 && om.abs() < 2e-4,
+        "offset std {os}, mean {om}"
+    );
+    assert!((s2["fixed_pattern"]["measured_offset_std"].as_f64().unwrap() - os).abs() < 1e-9);
+    assert_eq!(s2["fixed_pattern"]["flat_field"]["gain"], "gain.npy");
+    for (k, (f, p)) in frames_of(&o2).iter().zip(&f0).enumerate() {
+        let gk = g.index_axis(ndarray::Axis(0), k);
+        let ok = off.index_axis(ndarray::Axis(0), k);
+        let model = &(&gk * p) + &ok;
+        assert!(max_abs_diff(f, &model) < 1e-6, "frame {k}: not g·x + o");
+        let corrected = (f - &ok) / gk;
+        assert!(
+            max_abs_diff(&corrected, p) < 2e-6,
+            "frame {k}: the flat field does not restore it"
+        );
+    }
+}
+
+#[test]
+fn simulate_depth_and_fixed_pattern_bad_input_exits_2_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let design = tombo_design(d, "t", CAMERA);
+    let no_pitch = tombo_design(
+        d,
+        "np",
+        "[camera]\nfocal_length_mm = 20\nf_number = 2.0\nwavelength_nm = 550\n",
+    );
+    let no_camera = tombo_design(d, "nc", "");
+    let scene_p = save_npy(d, "scene.npy", &test_scene((64, 64)));
+    let good = save_npy(d, "good.npy", &ndarray::Array2::from_elem((64, 64), 2.0));
+    let run = |design: &str, extra: &[&str], frags: &[&str]| {
+        let out = d.join("bad-out");
+        let mut args = vec![
+            "multiaperture",
+            "simulate",
+            design,
+            "--scene",
+            &scene_p,
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        let (code, _, stderr) = aperture(d, &args);
+        assert_eq!(code, Some(2), "{extra:?}: {stderr}");
+        for f in frags {
+            assert!(
+                stderr.contains(f),
+                "{extra:?}: stderr lacks {f:?}: {stderr}"
+            );
+        }
+        assert!(!out.exists(), "{extra:?}: output written");
+    };
+    let with = |name: &str, at: (usize, usize), v: f64| {
+        let mut z = ndarray::Array2::from_elem((64, 64), 2.0);
+        z[at] = v;
+        save_npy(d, name, &z)
+    };
+    // another shape
+    let p = save_npy(d, "shape.npy", &ndarray::Array2::from_elem((60, 64), 2.0));
+    run(&design, &["--depth", &p], &["--depth", "60×64", "64×64"]);
+    // negative, zero, NaN, infinite distances
+    for (name, v, shown) in [
+        ("neg.npy", -1.0, "-1"),
+        ("zero.npy", 0.0, "is 0"),
+        ("nan.npy", f64::NAN, "NaN"),
+        ("inf.npy", f64::INFINITY, "inf"),
+    ] {
+        let p = with(name, (5, 7), v);
+        run(
+            &design,
+            &["--depth", &p],
+            &["--depth", "row 5, column 7", shown, "> 0"],
+        );
+    }
+    // a 3D array, an integer array, a missing file
+    let p3 = d.join("three.npy");
+    ndarray_npy::write_npy(&p3, &ndarray::Array3::<f64>::from_elem((64, 64, 2), 2.0)).unwrap();
+    run(
+        &design,
+        &["--depth", p3.to_str().unwrap()],
+        &["--depth", "2D float"],
+    );
+    let pi = d.join("int.npy");
+    ndarray_npy::write_npy(&pi, &ndarray::Array2::<i32>::from_elem((64, 64), 2)).unwrap();
+    run(
+        &design,
+        &["--depth", pi.to_str().unwrap()],
+        &["--depth", "2D float"],
+    );
+    run(
+        &design,
+        &["--depth", d.join("missing.npy").to_str().unwrap()],
+        &["--depth", "missing.npy", "no such file"],
+    );
+    // the design lacks the lenslet spacing or the physical camera
+    run(
+        &no_pitch,
+        &["--depth", &good],
+        &["camera.lens_pitch_mm", "lens_pitch_mm = 2.5"],
+    );
+    run(
+        &no_camera,
+        &["--depth", &good],
+        &["[camera]", "lens_pitch_mm"],
+    );
+    // bad fixed-pattern spreads
+    run(
+        &design,
+        &["--fixed-pattern", "-0.01,0.002"],
+        &["--fixed-pattern", "GAIN_STD", "≥ 0"],
+    );
+    run(
+        &design,
+        &["--fixed-pattern", "0.01,-0.002"],
+        &["--fixed-pattern", "OFFSET_STD", "≥ 0"],
+    );
+    run(
+        &design,
+        &["--fixed-pattern", "nan,0.002"],
+        &["--fixed-pattern", "GAIN_STD"],
+    );
+    run(
+        &design,
+        &["--fixed-pattern", "0.01,NaN"],
+        &["--fixed-pattern", "OFFSET_STD"],
+    );
+    run(
+        &design,
+        &["--fixed-pattern", "0.01"],
+        &["--fixed-pattern", "two numbers"],
+    );
+    run(
+        &design,
+        &["--fixed-pattern", "x,0"],
+        &["--fixed-pattern", "not a number"],
+    );
+    // the flat field needs a pattern
+    run(&design, &["--write-flat-field"], &["--fixed-pattern"]);
+}
