@@ -344,13 +344,13 @@ fn box_pixels_alias_and_integrate_like_the_analytic_detector() {
     let side = 64;
     let mut worst = 0.0f64;
     // q = 1: 2 fine samples per pixel; q = 0.7: 3 (260 pupil samples make
-    // the grid 546, FFT-exact); q = 0.7071: no exact grid, matrix Fourier
+    // the grid 546, FFT-exact); q = 0.7073: no exact grid, matrix Fourier
     // transform; fill factors 1, 0.5 and 0.25 (the y aliases only vanish at 1)
     for (q, fill, fft) in [
         (1.0, 1.0, true),
         (1.0, 0.25, true),
         (0.7, 1.0, true),
-        (0.7071, 1.0, false),
+        (0.7073, 1.0, false),
         (2.5, 0.5, true),
     ] {
         let mut cam = camera(256).with_pixel(DetectorPixel::Box { fill_factor: fill });
