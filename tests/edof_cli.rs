@@ -277,6 +277,45 @@ fn bad_edof_input_exits_2_and_writes_nothing() {
     rejected("cubic_alpha_waves = [180]", &[], &["samples"]);
     rejected("focus_m = 100.0", &[], &["beyond infinity"]);
     rejected("", &["--target", "moon"], &["moon"]);
+    rejected(
+        "\n[detector]\npixel_pitch_um = 50.0",
+        &[],
+        &["detector.pixel_pitch_um", "10·λ·N"],
+    );
+}
+
+/// A `[detector]` turns on box pixels of its pitch: the study records the
+/// model and its alias-free oversampling (2 µm at f/2, λ = 550 nm: 0.55
+/// pixels per λN, so 4 PSF samples per pixel), and the cubic mask keeps
+/// its advantage over the clear lens with real pixels.
+#[test]
+fn detector_pixels_are_integrated_and_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = small_design(
+        dir.path(),
+        "designs = [\"clear\", \"cubic\"]\n[detector]\npixel_pitch_um = 2.0\nfill_factor = 1.0",
+    );
+    let out = dir.path().join("out");
+    let r = aperture(
+        dir.path(),
+        &[
+            "edof",
+            design.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    assert_eq!(r.code, Some(0), "{}\n{}", r.stdout, r.stderr);
+    let s = read_json(&out.join("summary.json"));
+    let det = &s["detector"];
+    assert_eq!(det["pixel"], "box");
+    assert_eq!(det["psf_samples_per_pixel"], 4);
+    assert!((det["pitch_um"].as_f64().unwrap() - 2.0).abs() < 1e-9);
+    assert!((det["pixels_per_lambda_n"].as_f64().unwrap() - 0.55).abs() < 1e-9);
+    let gain = s["gain_db"]["cubic_over_clear"].as_f64().unwrap();
+    eprintln!("2 µm box pixels: cubic over clear {gain:.2} dB");
+    assert!(gain > 1.5, "cubic over clear {gain} dB with 2 µm pixels");
 }
 
 #[test]

@@ -161,7 +161,7 @@ pub fn frame(
         settings.bits,
         settings.seed,
     )?;
-    let (padding, pixel) = study_pixels(sys);
+    let (padding, pixel) = study_pixels(sys)?;
     let camera =
         StudyCamera::new(lens, sys.sampling.pupil_samples, padding, noise).with_pixel(pixel);
     camera.validate()?;
@@ -192,15 +192,27 @@ pub fn frame(
 /// fill factor, i.e. `λ·N0/pitch` pixels per `λ·N0` (the `[sampling]`
 /// padding then only matters to the other commands); without one, point
 /// samples of `λ·N0/Q`. Returns (pixels per `λ·N0`, pixel model).
-fn study_pixels(sys: &aperture::system::System) -> (f64, DetectorPixel) {
+fn study_pixels(sys: &aperture::system::System) -> Result<(f64, DetectorPixel)> {
     match &sys.detector {
-        Some(d) => (
-            sys.spectrum.reference_m * sys.f_number / d.pixel_pitch_m,
-            DetectorPixel::Box {
-                fill_factor: d.fill_factor,
-            },
-        ),
-        None => (sys.sampling.padding, DetectorPixel::Point),
+        Some(d) => {
+            let lambda_n = sys.spectrum.reference_m * sys.f_number;
+            let q = lambda_n / d.pixel_pitch_m;
+            if !(aperture::edof::study::MIN_BOX_PADDING..=16.0).contains(&q) {
+                bail!(
+                    "detector.pixel_pitch_um = {}: the EDOF study takes pixels from λ·N/16 = {:.4} µm to 10·λ·N = {:.3} µm at this lens; change the pitch or remove [detector] to point-sample at λ·N/Q",
+                    d.pixel_pitch_m * 1e6,
+                    lambda_n / 16.0 * 1e6,
+                    lambda_n / aperture::edof::study::MIN_BOX_PADDING * 1e6
+                );
+            }
+            Ok((
+                q,
+                DetectorPixel::Box {
+                    fill_factor: d.fill_factor,
+                },
+            ))
+        }
+        None => Ok((sys.sampling.padding, DetectorPixel::Point)),
     }
 }
 
@@ -934,7 +946,7 @@ pub fn run(a: &EdofArgs, quiet: bool) -> Result<()> {
         settings.target = t.clone();
     }
     let sys = &design.system;
-    let sample_m = sys.spectrum.reference_m * sys.f_number / study_pixels(sys).0;
+    let sample_m = sys.spectrum.reference_m * sys.f_number / study_pixels(sys)?.0;
     let color = crate::color::mode(&a.color)?;
     let scene = load_scene(&settings, sample_m, color)?;
     let depth = match &a.depth {
