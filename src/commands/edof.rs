@@ -192,7 +192,7 @@ pub fn frame(
 /// fill factor, i.e. `λ·N0/pitch` pixels per `λ·N0` (the `[sampling]`
 /// padding then only matters to the other commands); without one, point
 /// samples of `λ·N0/Q`. Returns (pixels per `λ·N0`, pixel model).
-fn study_pixels(sys: &aperture::system::System) -> Result<(f64, DetectorPixel)> {
+pub(crate) fn study_pixels(sys: &aperture::system::System) -> Result<(f64, DetectorPixel)> {
     match &sys.detector {
         Some(d) => {
             let lambda_n = sys.spectrum.reference_m * sys.f_number;

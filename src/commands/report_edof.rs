@@ -32,6 +32,18 @@ pub struct EdofStudy {
     pub curves: Vec<EdofCurve>,
     pub stopped_f_number: Option<f64>,
     pub pupil_samples: usize,
+    /// How a pixel of the study samples the image, in words.
+    pub pixel_note: String,
+}
+
+/// The pixel model of `c` in words, for the page.
+fn pixel_note(c: &StudyCamera) -> String {
+    use aperture::edof::study::DetectorPixel;
+    let p_um = c.sample_m() * 1e6;
+    match c.pixel {
+        DetectorPixel::Point => format!("pixel = a point sample of the optical image every {p_um:.3} µm (λN/Q; no [detector])"),
+        DetectorPixel::Box { fill_factor } => format!("pixel = the design's {p_um:.3} µm detector pixel (fill factor {fill_factor}): the optical image integrated over its active area and sampled at the pixel centres, so detail beyond the pixel Nyquist aliases as on the sensor"),
+    }
 }
 
 fn camera(d: &Design) -> Result<StudyCamera> {
@@ -43,12 +55,15 @@ fn camera(d: &Design) -> Result<StudyCamera> {
         s.spectrum.reference_m,
     );
     let noise = NoiseModel::new(NOISE.0, NOISE.1, NOISE.2, NOISE.3)?;
+    // the design's [detector] pixels when it has one, as in `aperture edof`
+    let (padding, pixel) = super::edof::study_pixels(s)?;
     Ok(StudyCamera::new(
         lens,
         s.sampling.pupil_samples.clamp(128, 256),
-        s.sampling.padding,
+        padding,
         noise,
-    ))
+    )
+    .with_pixel(pixel))
 }
 
 /// Runs the study on the designs (monochromatic ones; the first sets the scene grid).
@@ -71,9 +86,9 @@ pub fn run(designs: &[Design]) -> Result<EdofStudy> {
             Err("polychromatic designs are not in the study yet".to_string())
         } else if (d.system.f_number - s0.f_number).abs() > 1e-12
             || d.system.spectrum.reference_m != lam
-            || d.system.sampling.padding != s0.sampling.padding
+            || camera(d).map(|c| (c.padding, c.pixel)).ok() != Some((cam0.padding, cam0.pixel))
         {
-            Err("the study compares designs on one scene grid: same f-number, wavelength and padding as the first design".to_string())
+            Err("the study compares designs on one scene grid: same f-number, wavelength and pixels (detector, or padding without one) as the first design".to_string())
         } else {
             camera(d)
                 .and_then(|c| {
@@ -111,6 +126,7 @@ pub fn run(designs: &[Design]) -> Result<EdofStudy> {
         curves,
         stopped_f_number: stopped,
         pupil_samples: cam0.pupil_samples,
+        pixel_note: pixel_note(&cam0),
     })
 }
 
