@@ -95,13 +95,12 @@ regimes_read_noise_e = [3]
     p
 }
 
-#[test]
-fn small_study_writes_consistent_files() {
-    let dir = tempfile::tempdir().unwrap();
-    let design = small_design(dir.path(), "");
-    let out = dir.path().join("out");
+/// Runs `aperture edof DESIGN --out DIR/out --quiet`, asserts success and
+/// returns the output folder.
+fn run_study(dir: &Path, design: &Path) -> PathBuf {
+    let out = dir.join("out");
     let r = aperture(
-        dir.path(),
+        dir,
         &[
             "edof",
             design.to_str().unwrap(),
@@ -111,6 +110,14 @@ fn small_study_writes_consistent_files() {
         ],
     );
     assert_eq!(r.code, Some(0), "{}\n{}", r.stdout, r.stderr);
+    out
+}
+
+#[test]
+fn small_study_writes_consistent_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = small_design(dir.path(), "");
+    let out = run_study(dir.path(), &design);
     let rows = edof_rows(&out);
     let kinds = [
         "clear",
@@ -295,18 +302,7 @@ fn detector_pixels_are_integrated_and_recorded() {
         dir.path(),
         "designs = [\"clear\", \"cubic\"]\n[detector]\npixel_pitch_um = 2.0\nfill_factor = 1.0",
     );
-    let out = dir.path().join("out");
-    let r = aperture(
-        dir.path(),
-        &[
-            "edof",
-            design.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ],
-    );
-    assert_eq!(r.code, Some(0), "{}\n{}", r.stdout, r.stderr);
+    let out = run_study(dir.path(), &design);
     let s = read_json(&out.join("summary.json"));
     let det = &s["detector"];
     assert_eq!(det["pixel"], "box");

@@ -338,9 +338,22 @@ fn box_pixel_transfer(fx: f64, q: f64, fill: f64) -> f64 {
     h
 }
 
+/// The PSF bank of the clear circular lens at the focus distance only.
+fn focus_bank(cam: &StudyCamera, side: usize) -> aperture::edof::study::PsfBank {
+    aperture::edof::study::PsfBank::new(
+        cam,
+        &Pupil::circle(),
+        N0,
+        (side, side),
+        &[FOCUS_M],
+        FOCUS_M,
+    )
+    .unwrap()
+}
+
 #[test]
 fn box_pixels_alias_and_integrate_like_the_analytic_detector() {
-    use aperture::edof::study::{DetectorPixel, PsfBank};
+    use aperture::edof::study::DetectorPixel;
     let side = 64;
     let mut worst = 0.0f64;
     // q = 1: 2 fine samples per pixel; q = 0.7: 3 (260 pupil samples make
@@ -355,15 +368,7 @@ fn box_pixels_alias_and_integrate_like_the_analytic_detector() {
     ] {
         let mut cam = camera(256).with_pixel(DetectorPixel::Box { fill_factor: fill });
         cam.padding = q;
-        let bank = PsfBank::new(
-            &cam,
-            &Pupil::circle(),
-            N0,
-            (side, side),
-            &[FOCUS_M],
-            FOCUS_M,
-        )
-        .unwrap();
+        let bank = focus_bank(&cam, side);
         assert_eq!(bank.fft_grid, fft, "q {q}: FFT grid");
         let psf = &bank.filter_psf;
         assert!((psf.sum() - 1.0).abs() < 1e-12);
@@ -386,15 +391,7 @@ fn box_pixels_alias_and_integrate_like_the_analytic_detector() {
     eprintln!("box pixels: worst |H − analytic| = {worst:.2e}");
     // the box changes the point-sampled answer: at q = 1 the pixel MTF at
     // Nyquist is sinc(0.5) = 0.64, times the aliased optics
-    let point = PsfBank::new(
-        &camera(256),
-        &Pupil::circle(),
-        N0,
-        (side, side),
-        &[FOCUS_M],
-        FOCUS_M,
-    )
-    .unwrap();
+    let point = focus_bank(&camera(256), side);
     let h_point = otf_along_x(&point.filter_psf, 16).re;
     let want_point = aperture::analytic::circular_mtf(2.0 * 0.25);
     assert!(
