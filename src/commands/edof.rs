@@ -295,9 +295,25 @@ pub struct SearchRow {
     pub worst_psnr_db: f64,
 }
 
-/// The result of a search: the best value, its bank and pupil samples, and
-/// the grid candidates' banks.
-type Searched = (f64, PsfBank, usize, Vec<(f64, PsfBank)>);
+/// Golden-section steps after the grid search (one evaluation each, two
+/// for the first): the best grid cell pair shrinks to 0.618^6 ≈ 6 % of
+/// its width.
+const GOLDEN_STEPS: usize = 6;
+
+/// The result of a search.
+pub struct Searched {
+    /// The best value.
+    value: f64,
+    /// Its bank.
+    bank: PsfBank,
+    /// Its pupil samples.
+    pupil_samples: usize,
+    /// The grid candidates' banks.
+    alternatives: Vec<(f64, PsfBank)>,
+    /// `lower` or `upper` when the best value is an end of the searched
+    /// interval (the optimum may lie beyond it).
+    edge: Option<&'static str>,
+}
 
 /// Grid search over `values`, then a golden-section refinement inside the
 /// best grid cell; returns the best value, its bank and every row scored.
@@ -365,39 +381,71 @@ fn search_with(
         bail!("edof: no {kind} candidate could be evaluated over the range; widen its parameter interval");
     };
     if values.len() >= 3 {
-        // golden-section refinement in the bracket around the best grid value
+        // golden-section refinement in the bracket around the best grid
+        // value: each step keeps one interior point and its score, so the
+        // steps after the first cost one evaluation each
         let lo = values[best_k.saturating_sub(1)];
         let hi = values[(best_k + 1).min(values.len() - 1)];
         let g = 0.5 * (5f64.sqrt() - 1.0);
         let (mut a, mut b) = (lo, hi);
-        for _ in 0..4 {
-            let c = b - g * (b - a);
-            let d = a + g * (b - a);
-            let wc = eval(c, rows)?;
-            let wd = eval(d, rows)?;
-            let sc = wc.as_ref().map_or(f64::NEG_INFINITY, |x| x.0);
-            let sd = wd.as_ref().map_or(f64::NEG_INFINITY, |x| x.0);
-            for (v, r) in [(c, wc), (d, wd)] {
+        let score =
+            |r: &Option<(f64, PsfBank, usize)>| r.as_ref().map_or(f64::NEG_INFINITY, |x| x.0);
+        let keep =
+            |v: f64, r: Option<(f64, PsfBank, usize)>, best: &mut (f64, f64, PsfBank, usize)| {
+                let s = score(&r);
                 if let Some((w, bk, n)) = r {
                     if w > best.1 {
-                        best = (v, w, bk, n);
+                        *best = (v, w, bk, n);
                     }
                 }
-            }
+                s
+            };
+        let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+        let r = eval(c, rows)?;
+        let mut sc = keep(c, r, &mut best);
+        let r = eval(d, rows)?;
+        let mut sd = keep(d, r, &mut best);
+        for _ in 1..GOLDEN_STEPS {
             if sc >= sd {
-                b = d;
+                (b, d, sd) = (d, c, sc);
+                c = b - g * (b - a);
+                let r = eval(c, rows)?;
+                sc = keep(c, r, &mut best);
             } else {
-                a = c;
+                (a, c, sc) = (c, d, sd);
+                d = a + g * (b - a);
+                let r = eval(d, rows)?;
+                sd = keep(d, r, &mut best);
             }
         }
     }
-    Ok((best.0, best.2, best.3, grid_banks))
+    // an optimum on the end of the searched interval may lie beyond it
+    let edge = if values.len() >= 3 {
+        let (first, last) = (values[0], values[values.len() - 1]);
+        let tol = 1e-9 * (last - first).abs();
+        if (best.0 - first).abs() <= tol {
+            Some("lower")
+        } else if (best.0 - last).abs() <= tol {
+            Some("upper")
+        } else {
+            None
+        }
+    } else {
+        None
+    };
+    Ok(Searched {
+        value: best.0,
+        bank: best.2,
+        pupil_samples: best.3,
+        alternatives: grid_banks,
+        edge,
+    })
 }
 
 /// Search iterations of one searched parameter (for the progress bar).
 pub fn search_steps(grid_len: usize) -> usize {
     if grid_len >= 3 {
-        grid_len + 8
+        grid_len + GOLDEN_STEPS + 1
     } else {
         grid_len
     }
@@ -458,7 +506,7 @@ pub fn candidates(
                     .into_iter()
                     .map(|t| n0 * t.exp())
                     .collect();
-                let (_, b, n, alternatives) = search_with(
+                let sr = search_with(
                     frame,
                     "stopped_optimal",
                     "f_number",
@@ -467,20 +515,20 @@ pub fn candidates(
                     tick,
                     rows,
                 )?;
-                let n_best = b.f_number;
+                let n_best = sr.bank.f_number;
                 out.push(Candidate {
                     name: "stopped_optimal".into(),
                     kind: kind.clone(),
-                    parameters: json!({ "f_number": sig(n_best), "light_fraction": sig((n0 / n_best).powi(2)), "searched": values.len() > 1 }),
-                    bank: b,
-                    pupil_samples: n,
-                    alternatives,
+                    parameters: json!({ "f_number": sig(n_best), "light_fraction": sig((n0 / n_best).powi(2)), "searched": values.len() > 1, "search_edge": sr.edge }),
+                    bank: sr.bank,
+                    pupil_samples: sr.pupil_samples,
+                    alternatives: sr.alternatives,
                 });
             }
             "cubic" => {
                 let (lo, hi) = st.cubic_alpha_waves;
                 let values = grid(lo, hi, st.optimise_steps);
-                let (alpha, b, n, alternatives) = search(
+                let sr = search(
                     frame,
                     "cubic",
                     "alpha_waves",
@@ -489,13 +537,14 @@ pub fn candidates(
                     tick,
                     rows,
                 )?;
+                let alpha = sr.value;
                 out.push(Candidate {
                     name: "cubic".into(),
                     kind: kind.clone(),
-                    bank: b,
-                    parameters: json!({ "alpha_waves": sig(alpha), "alpha_rad": sig(2.0 * std::f64::consts::PI * alpha), "aperture": "square", "searched": values.len() > 1 }),
-                    pupil_samples: n,
-                    alternatives,
+                    bank: sr.bank,
+                    parameters: json!({ "alpha_waves": sig(alpha), "alpha_rad": sig(2.0 * std::f64::consts::PI * alpha), "aperture": "square", "searched": values.len() > 1, "search_edge": sr.edge }),
+                    pupil_samples: sr.pupil_samples,
+                    alternatives: sr.alternatives,
                 });
             }
             "log_asphere" => {
@@ -515,7 +564,7 @@ pub fn candidates(
                         _ => Ok(None),
                     }
                 };
-                let (span, b, n, alternatives) = search(
+                let sr = search(
                     frame,
                     "log_asphere",
                     "span_waves",
@@ -524,15 +573,16 @@ pub fn candidates(
                     tick,
                     rows,
                 )?;
+                let span = sr.value;
                 let zn = object_distance_for_w20_m(f, n0, focus, span * lam).unwrap_or(f64::NAN);
                 let zf = object_distance_for_w20_m(f, n0, focus, -span * lam).unwrap_or(f64::NAN);
                 out.push(Candidate {
                     name: "log_asphere".into(),
                     kind: kind.clone(),
-                    bank: b,
-                    parameters: json!({ "span_waves": sig(span), "designed_near_m": sig(zn), "designed_far_m": sig(zf), "searched": values.len() > 1 }),
-                    pupil_samples: n,
-                    alternatives,
+                    bank: sr.bank,
+                    parameters: json!({ "span_waves": sig(span), "designed_near_m": sig(zn), "designed_far_m": sig(zf), "searched": values.len() > 1, "search_edge": sr.edge }),
+                    pupil_samples: sr.pupil_samples,
+                    alternatives: sr.alternatives,
                 });
             }
             "design" => {
@@ -758,6 +808,11 @@ pub fn summary(design: &Design, r: &StudyResult) -> Value {
             "range_above_threshold_m": range.map(|(a, b)| json!([sig(a), sig(b)])),
         }));
     }
+    let warnings: Vec<String> = r
+        .candidates
+        .iter()
+        .filter_map(search_edge_warning)
+        .collect();
     let worst_of = |kind: &str| {
         r.candidates
             .iter()
@@ -824,6 +879,7 @@ pub fn summary(design: &Design, r: &StudyResult) -> Value {
         "designs": designs,
         "gain_db": { "cubic_over_clear": gain("cubic", "clear"), "log_asphere_over_clear": gain("log_asphere", "clear"), "cubic_over_stopped": gain("cubic", "stopped"), "log_asphere_over_stopped": gain("log_asphere", "stopped"), "cubic_over_stopped_optimal": gain("cubic", "stopped_optimal"), "stopped_optimal_over_stopped": gain("stopped_optimal", "stopped") },
         "regime_map": map,
+        "warnings": warnings,
         "depth_map": r.depth_scores.as_ref().map(|ds| {
             r.candidates.iter().zip(ds).map(|(c, d)| json!({
                 "name": c.name,
@@ -1006,9 +1062,35 @@ pub fn run(a: &EdofArgs, quiet: bool) -> Result<()> {
             );
         }
         crate::say!("gains (dB): {}", sum["gain_db"]);
+        for w in sum["warnings"].as_array().into_iter().flatten() {
+            eprintln!("warning: {}", w.as_str().unwrap_or(""));
+        }
         crate::say!("wrote {}", a.out.join("summary.json").display());
     }
     Ok(())
+}
+
+/// What a search that ended on an end of its interval means, for the user.
+fn search_edge_warning(c: &Candidate) -> Option<String> {
+    let edge = c.parameters["search_edge"].as_str()?;
+    Some(match (c.kind.as_str(), edge) {
+        ("cubic", _) => format!(
+            "cubic: the best alpha ({} waves) is the {edge} end of edof.cubic_alpha_waves; the optimum may lie beyond it: widen the interval",
+            c.parameters["alpha_waves"]
+        ),
+        ("log_asphere", _) => format!(
+            "log_asphere: the best designed half-range ({} waves) is the {edge} end of edof.log_asphere_span_waves; the optimum may lie beyond it: widen the interval",
+            c.parameters["span_waves"]
+        ),
+        ("stopped_optimal", "lower") => format!(
+            "stopped_optimal: the open lens (f/{}) restores best; stopping down does not pay at this light level",
+            c.parameters["f_number"]
+        ),
+        (kind, _) => format!(
+            "{kind}: the best searched value is the {edge} end of its interval (f/{}); the optimum may lie beyond it",
+            c.parameters["f_number"]
+        ),
+    })
 }
 
 /// The pixel model of `summary.json`.

@@ -59,7 +59,7 @@ pub struct EdofSection {
     /// (default `[1, 30]`).
     pub cubic_alpha_waves: Option<Spanned<Vec<f64>>>,
     /// Log-asphere designed half-range in waves of W20: `[min, max]` to
-    /// search, or one value (default `[0.5, 3]`).
+    /// search, or one value (default `[0.5, 6]`: with box pixels the best designed half-range can reach twice the object range's).
     pub log_asphere_span_waves: Option<Spanned<Vec<f64>>>,
     /// Candidates per searched parameter (default 9).
     pub optimise_steps: Option<Spanned<i64>>,
@@ -173,7 +173,7 @@ impl Default for EdofSettings {
             .to_vec(),
             coc_m: None,
             cubic_alpha_waves: (1.0, 30.0),
-            log_asphere_span_waves: (0.5, 3.0),
+            log_asphere_span_waves: (0.5, 6.0),
             optimise_steps: 9,
             regimes_full_well_e: vec![100.0, 1_000.0, 10_000.0, 100_000.0],
             regimes_read_noise_e: vec![1.0, 3.0, 10.0, 20.0],
