@@ -403,3 +403,38 @@ fn depth_map_scene_is_scored_per_layer() {
         assert!(!out2.exists());
     }
 }
+
+/// Brady's EDOF problem reaches infinity: `far_m = inf` works, the last
+/// distance is written as `inf` with the analytic defocus
+/// `W20(∞) = −D²/(8·s·λ)` (s = the harmonic focus 2·near), and JSON, which
+/// has no infinity, gets the string "inf".
+#[test]
+fn range_to_infinity_is_studied() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = small_design(
+        dir.path(),
+        "designs = [\"clear\", \"cubic\"]\nnear_m = 30.0\nfar_m = inf\nfocus_m = 60.0",
+    );
+    // the helper drops its default focus_m line when extra has one; drop
+    // the W20 range too, the explicit ends replace it
+    let text = std::fs::read_to_string(&design).unwrap();
+    let text: String = text
+        .lines()
+        .filter(|l| !l.starts_with("w20_range_waves"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&design, text).unwrap();
+    let out = run_study(dir.path(), &design);
+    let rows = edof_rows(&out);
+    let (d_m, s_m, lam) = (0.05 / 2.0, 60.0, 550e-9);
+    let w_inf = -d_m * d_m / (8.0 * s_m * lam);
+    let far: Vec<_> = rows.iter().filter(|r| r.1.is_infinite()).collect();
+    assert_eq!(far.len(), 2, "one infinite row per design: {rows:?}");
+    for r in &far {
+        assert!((r.2 - w_inf).abs() < 1e-5, "W20(inf) {} vs {w_inf}", r.2);
+        assert!(r.3.is_finite() && r.3 > 0.0);
+    }
+    let s = read_json(&out.join("summary.json"));
+    assert_eq!(s["range_m"][1], "inf");
+    assert_eq!(s["distances_m"].as_array().unwrap().last().unwrap(), "inf");
+}

@@ -151,9 +151,6 @@ pub fn frame(
             "edof: the near end {near} m is not beyond the focal length {f} m; move the range farther"
         );
     }
-    if !far.is_finite() {
-        bail!("edof.far_m = inf is not supported by the study's sampled PSFs yet; give a finite far end");
-    }
     let lens = FocusedLens::new(f, n0, focus, lam);
     let noise = NoiseModel::new(
         settings.full_well_e,
@@ -549,7 +546,11 @@ pub fn candidates(
             }
             "log_asphere" => {
                 let (lo, hi) = st.log_asphere_span_waves;
-                let values = grid(lo, hi, st.optimise_steps);
+                // a designed far end at W20 = −span must stay before
+                // infinity, where W20(∞) = −(D²/8)/s
+                let cap = -lens.w20_waves(f64::INFINITY) * (1.0 - 1e-6);
+                let capped = hi > cap;
+                let values = grid(lo.min(cap), hi.min(cap), st.optimise_steps);
                 let focus = lens.focus_m;
                 let make = |span: f64| -> Result<Option<Pupil>> {
                     let near = object_distance_for_w20_m(f, n0, focus, span * lam);
@@ -580,7 +581,7 @@ pub fn candidates(
                     name: "log_asphere".into(),
                     kind: kind.clone(),
                     bank: sr.bank,
-                    parameters: json!({ "span_waves": sig(span), "designed_near_m": sig(zn), "designed_far_m": sig(zf), "searched": values.len() > 1, "search_edge": sr.edge }),
+                    parameters: json!({ "span_waves": sig(span), "designed_near_m": distance_json(zn), "designed_far_m": distance_json(zf), "searched": values.len() > 1, "search_edge": sr.edge, "span_cap_waves": capped.then_some(sig(cap)) }),
                     pupil_samples: sr.pupil_samples,
                     alternatives: sr.alternatives,
                 });
@@ -805,7 +806,7 @@ pub fn summary(design: &Design, r: &StudyResult) -> Value {
             "worst_psnr_db": sig(wp),
             "worst_ssim": sig(ws),
             "psnr_at_focus_db": sig(rows.iter().min_by(|a, b| (a.distance_m - lens.focus_m).abs().total_cmp(&(b.distance_m - lens.focus_m).abs())).map_or(f64::NAN, |r| r.psnr_db)),
-            "range_above_threshold_m": range.map(|(a, b)| json!([sig(a), sig(b)])),
+            "range_above_threshold_m": range.map(|(a, b)| json!([distance_json(a), distance_json(b)])),
         }));
     }
     let warnings: Vec<String> = r
@@ -867,9 +868,9 @@ pub fn summary(design: &Design, r: &StudyResult) -> Value {
     json!({
         "design": design.name,
         "lens": { "focal_length_mm": sig(lens.focal_length_m * 1e3), "f_number": lens.f_number, "wavelength_nm": sig(lens.wavelength_m * 1e9), "focus_m": sig(lens.focus_m) },
-        "range_m": [sig(f.near_m), sig(f.far_m)],
+        "range_m": [distance_json(f.near_m), distance_json(f.far_m)],
         "w20_at_ends_waves": [sig(lens.w20_waves(f.near_m)), sig(lens.w20_waves(f.far_m))],
-        "distances_m": f.distances_m.iter().map(|z| sig(*z)).collect::<Vec<_>>(),
+        "distances_m": f.distances_m.iter().map(|z| distance_json(*z)).collect::<Vec<_>>(),
         "scene": { "source": f.settings.scene.as_ref().map(|p| p.display().to_string()).unwrap_or_else(|| format!("target:{}", f.settings.target)), "shape": [f.scene.nrows(), f.scene.ncols()], "sample_um": sig(f.camera.sample_m() * 1e6) },
         "detector": pixel_json(&f.camera),
         "noise": { "full_well_e": f.settings.full_well_e, "read_noise_e": f.settings.read_noise_e, "bits": f.settings.bits, "seed": f.settings.seed },
@@ -886,7 +887,7 @@ pub fn summary(design: &Design, r: &StudyResult) -> Value {
                 "psnr_db": sig(d.psnr_db),
                 "ssim": sig(d.ssim),
                 "worst_layer_psnr_db": sig(d.layers.iter().map(|l| l.row.psnr_db).fold(f64::INFINITY, f64::min)),
-                "layers": d.layers.iter().map(|l| json!({"distance_m": sig(l.row.distance_m), "pixels": l.pixels, "psnr_db": sig(l.row.psnr_db), "ssim": sig(l.row.ssim)})).collect::<Vec<_>>(),
+                "layers": d.layers.iter().map(|l| json!({"distance_m": distance_json(l.row.distance_m), "pixels": l.pixels, "psnr_db": sig(l.row.psnr_db), "ssim": sig(l.row.ssim)})).collect::<Vec<_>>(),
             })).collect::<Vec<_>>()
         }),
     })
@@ -1078,6 +1079,10 @@ fn search_edge_warning(c: &Candidate) -> Option<String> {
             "cubic: the best alpha ({} waves) is the {edge} end of edof.cubic_alpha_waves; the optimum may lie beyond it: widen the interval",
             c.parameters["alpha_waves"]
         ),
+        ("log_asphere", "upper") if c.parameters["span_cap_waves"].is_number() => format!(
+            "log_asphere: the best designed half-range ({} waves) is the largest whose far end stays before infinity (W20(∞) = −{} waves); a design focusing beyond infinity is not searched",
+            c.parameters["span_waves"], c.parameters["span_cap_waves"]
+        ),
         ("log_asphere", _) => format!(
             "log_asphere: the best designed half-range ({} waves) is the {edge} end of edof.log_asphere_span_waves; the optimum may lie beyond it: widen the interval",
             c.parameters["span_waves"]
@@ -1091,6 +1096,16 @@ fn search_edge_warning(c: &Candidate) -> Option<String> {
             c.parameters["f_number"]
         ),
     })
+}
+
+/// An object distance for JSON, which has no infinity: the number, or the
+/// string `"inf"` (what numpy's `float("inf")` reads).
+fn distance_json(z: f64) -> Value {
+    if z.is_finite() {
+        json!(sig(z))
+    } else {
+        json!("inf")
+    }
 }
 
 /// The pixel model of `summary.json`.

@@ -277,16 +277,18 @@ fn check_scene(scene: &Array2<f64>) -> Result<()> {
     Ok(())
 }
 
-/// Checks an object distance: finite and beyond the focal length.
+/// Checks an object distance: beyond the focal length, `+∞` allowed (its
+/// defocus is the finite `W20(∞) = −(D²/8)/s`).
 fn check_distance(field: &str, z: f64, focal_length_m: f64) -> Result<()> {
-    if z.is_finite() && z > focal_length_m {
+    // false for NaN
+    if z > focal_length_m {
         Ok(())
     } else {
         Err(Error::invalid(
             field,
             z,
             format!(
-                "object distances must be finite and beyond the focal length ({focal_length_m} m)"
+                "object distances must lie beyond the focal length ({focal_length_m} m); inf is allowed"
             ),
         ))
     }
