@@ -438,3 +438,27 @@ fn range_to_infinity_is_studied() {
     assert_eq!(s["range_m"][1], "inf");
     assert_eq!(s["distances_m"].as_array().unwrap().last().unwrap(), "inf");
 }
+
+/// `validate` states the study's pixel model and refuses a pitch the study
+/// cannot take, as `edof` does.
+#[test]
+fn validate_reports_the_study_pixels() {
+    let dir = tempfile::tempdir().unwrap();
+    let ok = small_design(dir.path(), "\n[detector]\npixel_pitch_um = 2.0");
+    let r = aperture(dir.path(), &["validate", ok.to_str().unwrap()]);
+    assert_eq!(r.code, Some(0), "{}\n{}", r.stdout, r.stderr);
+    assert!(
+        r.stdout
+            .contains("edof pixels: box, fill factor 1, 0.5500 per λN"),
+        "{}",
+        r.stdout
+    );
+    let bad = small_design(dir.path(), "\n[detector]\npixel_pitch_um = 30.0");
+    let r = aperture(dir.path(), &["validate", bad.to_str().unwrap()]);
+    assert_eq!(r.code, Some(2), "{}\n{}", r.stdout, r.stderr);
+    assert!(
+        r.stderr.contains("detector.pixel_pitch_um = 30:"),
+        "{}",
+        r.stderr
+    );
+}

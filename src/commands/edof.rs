@@ -197,7 +197,7 @@ pub(crate) fn study_pixels(sys: &aperture::system::System) -> Result<(f64, Detec
             if !(aperture::edof::study::MIN_BOX_PADDING..=16.0).contains(&q) {
                 bail!(
                     "detector.pixel_pitch_um = {}: the EDOF study takes pixels from λ·N/16 = {:.4} µm to 10·λ·N = {:.3} µm at this lens; change the pitch or remove [detector] to point-sample at λ·N/Q",
-                    d.pixel_pitch_m * 1e6,
+                    crate::output::sig(d.pixel_pitch_m * 1e6),
                     lambda_n / 16.0 * 1e6,
                     lambda_n / aperture::edof::study::MIN_BOX_PADDING * 1e6
                 );

@@ -32,7 +32,19 @@ pub fn run(a: &ValidateArgs) -> Result<()> {
     let d = aperture_io::design::load(&a.design)?;
     aperture::psf::check_system_sampling(&d.system, 0.0)
         .map_err(|e| anyhow::anyhow!("{}: {e}", a.design.display()))?;
+    let mut study_pixels = String::new();
     if let Some(e) = &d.edof {
+        // the pixels `aperture edof` would use (a [detector] pitch it cannot take is refused here too)
+        let (q, pixel) = super::edof::study_pixels(&d.system)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", a.design.display()))?;
+        study_pixels = match pixel {
+            aperture::edof::study::DetectorPixel::Point => {
+                format!("; edof pixels: point samples, {q} per λN")
+            }
+            aperture::edof::study::DetectorPixel::Box { fill_factor } => {
+                format!("; edof pixels: box, fill factor {fill_factor}, {q:.4} per λN")
+            }
+        };
         if let Some(scene) = &e.scene {
             if !scene.is_file() {
                 anyhow::bail!(
@@ -44,7 +56,7 @@ pub fn run(a: &ValidateArgs) -> Result<()> {
         }
     }
     crate::say!(
-        "{}: OK ({}, {} phase term(s), {} samples, Q = {}{})",
+        "{}: OK ({}, {} phase term(s), {} samples, Q = {}{}{})",
         a.design.display(),
         d.system.pupil.aperture.name(),
         d.system.pupil.phase.len(),
@@ -54,7 +66,8 @@ pub fn run(a: &ValidateArgs) -> Result<()> {
             ", with [edof]"
         } else {
             ""
-        }
+        },
+        study_pixels
     );
     Ok(())
 }
