@@ -346,3 +346,49 @@ fn tv_lowers_its_objective_and_beats_the_blurred_input_on_blocks() {
     assert!(p_tv > p_w + 3.0, "TV {p_tv} vs Wiener {p_w}");
     assert_eq!(tv.name(), "tv-chambolle-pock");
 }
+
+/// A filter prepared once gives what the one-shot filter gives, for every
+/// prior, noise level and boundary, on several measurements (the digital
+/// EDOF use: one filter, many depths); a measurement of another shape is
+/// refused.
+#[test]
+fn prepared_wiener_matches_the_one_shot_filter() {
+    let truth = blocks(160);
+    let h = psf(1.0);
+    let spectrum = RadialSpectrum::measure(&truth).unwrap();
+    let filters = [
+        Wiener::new(
+            SignalPrior::Spectrum(spectrum.clone()),
+            NoiseLevel::Model(noise(1)),
+        ),
+        Wiener::new(
+            SignalPrior::PowerLaw(spectrum.fit_power_law(0.02, 0.4).unwrap()),
+            NoiseLevel::Variance(1e-5),
+        ),
+        Wiener::flat(1e-3),
+        Wiener::new(SignalPrior::FitPowerLaw, NoiseLevel::Model(noise(1))),
+        Wiener::new(SignalPrior::Spectrum(spectrum), NoiseLevel::Variance(1e-5))
+            .boundary(Boundary::Mirror),
+        Wiener::flat(1e-3).boundary(Boundary::Taper { width_px: 8 }),
+    ];
+    let blurred = convolve_periodic(&truth, &h).unwrap();
+    for (i, w) in filters.iter().enumerate() {
+        let prepared = w.prepare(&h, truth.dim()).unwrap();
+        for seed in [3u64, 4] {
+            let measured = noise(seed).apply(&blurred).unwrap();
+            let (a, ra) = w.restore(&measured, &h).unwrap();
+            let (b, rb) = prepared.restore(&measured).unwrap();
+            let diff = (&a - &b).iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(
+                diff < 1e-12,
+                "filter {i}, seed {seed}: max difference {diff:e}"
+            );
+            assert!(
+                (ra.residual - rb.residual).abs() < 1e-12,
+                "filter {i}: residual"
+            );
+        }
+    }
+    let prepared = filters[0].prepare(&h, truth.dim()).unwrap();
+    assert!(prepared.restore(&Array2::zeros((160, 144))).is_err());
+}

@@ -621,7 +621,10 @@ impl PsfBank {
             ));
         }
         let light = self.light;
-        let wiener = self.filter(scene, noise, prior)?;
+        // one filter for every distance, prepared once
+        let wiener = self
+            .filter(scene, noise, prior)?
+            .prepare(&self.filter_psf, scene.dim())?;
         self.entries
             .iter()
             .enumerate()
@@ -629,7 +632,7 @@ impl PsfBank {
                 let blurred = convolve_periodic(scene, psf)?.mapv(|v| (v * light).max(0.0));
                 let draw = noise.with_seed(noise.seed.wrapping_add(k as u64));
                 let measured = draw.apply(&blurred)?;
-                let (restored, _) = wiener.restore(&measured, &self.filter_psf)?;
+                let (restored, _) = wiener.restore(&measured)?;
                 let restored = restored.mapv(|v| (v / light).clamp(0.0, 1.0));
                 Ok(ScoredDistance {
                     row: QualityRow {

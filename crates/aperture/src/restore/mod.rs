@@ -65,7 +65,7 @@ pub mod wiener;
 pub use metrics::{psnr, rmse, ssim, ssim_map, ssim_masked};
 pub use richardson_lucy::RichardsonLucy;
 pub use tv::TotalVariation;
-pub use wiener::{NoiseLevel, PowerLaw, RadialSpectrum, SignalPrior, Wiener};
+pub use wiener::{NoiseLevel, PowerLaw, PreparedWiener, RadialSpectrum, SignalPrior, Wiener};
 
 use crate::error::{Error, Result};
 pub(crate) use crate::imaging::fft_plan::Rfft2 as Fft2;
@@ -337,8 +337,9 @@ pub(crate) fn apply_otf(block: &mut [Complex64], h: &[Complex64], adjoint: bool)
 pub(crate) struct Problem {
     /// The planned transforms of the working grid.
     pub(crate) fft: Fft2,
-    /// Transfer function of the unit-sum PSF, centre moved to index (0, 0).
-    pub(crate) otf: Otf,
+    /// Transfer function of the unit-sum PSF, centre moved to index (0, 0)
+    /// (shared by a prepared filter and its problems).
+    pub(crate) otf: std::sync::Arc<Otf>,
     /// The measured image on the working grid, row-major.
     pub(crate) data: Vec<f64>,
     /// Shape of the input image (the crop of the working grid at (0, 0)).
@@ -373,6 +374,39 @@ impl Problem {
         buffers: usize,
         store_otf: bool,
         copy_data: bool,
+    ) -> Result<Self> {
+        Self::build(measured, psf, boundary, buffers, store_otf, copy_data, None)
+    }
+
+    /// As [`Problem::with_otf`] with the OTF `shared`, made before by a
+    /// problem of the same shape, PSF and boundary (see [`Problem::otf`]).
+    pub(crate) fn with_shared_otf(
+        measured: &Array2<f64>,
+        psf: &Array2<f64>,
+        boundary: Boundary,
+        buffers: usize,
+        copy_data: bool,
+        shared: std::sync::Arc<Otf>,
+    ) -> Result<Self> {
+        Self::build(
+            measured,
+            psf,
+            boundary,
+            buffers,
+            true,
+            copy_data,
+            Some(shared),
+        )
+    }
+
+    fn build(
+        measured: &Array2<f64>,
+        psf: &Array2<f64>,
+        boundary: Boundary,
+        buffers: usize,
+        store_otf: bool,
+        copy_data: bool,
+        shared: Option<std::sync::Arc<Otf>>,
     ) -> Result<Self> {
         let borrow = !copy_data && boundary == Boundary::Periodic && measured.as_slice().is_some();
         if !borrow {
@@ -414,7 +448,10 @@ impl Problem {
             });
         }
         let fft = Fft2::new(wr, wc);
-        let otf = Otf::new(&fft.plan, psf, total, store_otf);
+        let otf = match shared {
+            Some(o) => o,
+            None => std::sync::Arc::new(Otf::new(&fft.plan, psf, total, store_otf)),
+        };
         let mut data = Vec::new();
         if !borrow {
             data = vec![0.0; wr * wc];

@@ -441,7 +441,81 @@ impl Deconvolver for Wiener {
         // the fitted prior needs the stored OTF; the other filters apply it
         // once, computing its columns on the fly
         let store_otf = matches!(self.prior, SignalPrior::FitPowerLaw);
-        let mut problem = Problem::with_otf(measured, psf, self.boundary, 2, store_otf, store_otf)?;
+        let problem = Problem::with_otf(measured, psf, self.boundary, 2, store_otf, store_otf)?;
+        self.restore_problem(problem, measured, None, start)
+    }
+}
+
+/// A [`Wiener`] filter made once for one PSF and one image shape and
+/// applied to many measurements: the digital-EDOF premise, one filter for
+/// every depth. It keeps the PSF's transfer function and the signal prior
+/// evaluated on the spectrum grid, so a call costs the two transforms, the
+/// noise level (a detector model takes it from the measured mean) and one
+/// division per frequency. Results are those of [`Wiener::restore`] to
+/// rounding. A prior fitted to each measurement
+/// ([`SignalPrior::FitPowerLaw`]) is refitted at every call.
+pub struct PreparedWiener {
+    wiener: Wiener,
+    psf: Array2<f64>,
+    shape: (usize, usize),
+    otf: std::sync::Arc<super::Otf>,
+    /// Signal density at every half-spectrum sample (`kx·rows + ky`), for
+    /// the spectrum and power-law priors.
+    signal: Option<Vec<f64>>,
+}
+
+impl Wiener {
+    /// This filter prepared for `psf` and measurements of `shape`.
+    ///
+    /// # Errors
+    /// As [`Wiener::restore`] for the settings, the PSF and the shape.
+    pub fn prepare(&self, psf: &Array2<f64>, shape: (usize, usize)) -> Result<PreparedWiener> {
+        self.validate()?;
+        let probe = Array2::<f64>::zeros(shape);
+        let problem = Problem::with_otf(&probe, psf, self.boundary, 2, true, true)?;
+        let (rows, half) = (problem.fft.rows(), problem.fft.half());
+        let signal = match &self.prior {
+            SignalPrior::Spectrum(_) | SignalPrior::PowerLaw(_) => {
+                let mut grid = vec![0.0; rows * half];
+                grid.par_chunks_mut(rows).enumerate().for_each(|(kx, col)| {
+                    for (ky, v) in col.iter_mut().enumerate() {
+                        let (fx, fy) = problem.fft.freq(kx, ky);
+                        *v = self.signal_at(None, (fx * fx + fy * fy).sqrt());
+                    }
+                });
+                Some(grid)
+            }
+            _ => None,
+        };
+        Ok(PreparedWiener {
+            wiener: self.clone(),
+            psf: psf.clone(),
+            shape,
+            otf: problem.otf,
+            signal,
+        })
+    }
+
+    /// Signal density at radial frequency `f` (cycles per pixel): the
+    /// fitted law when given, else the prior's; 0 for the flat filter.
+    fn signal_at(&self, fitted: Option<&PowerLaw>, f: f64) -> f64 {
+        match (&self.prior, fitted) {
+            (_, Some(law)) => law.psd(f),
+            (SignalPrior::Spectrum(s), _) => s.psd_at(f),
+            (SignalPrior::PowerLaw(law), _) => law.psd(f),
+            _ => 0.0,
+        }
+    }
+
+    /// The filter on a built problem; `signal_grid` holds the prior on the
+    /// spectrum grid when prepared.
+    fn restore_problem(
+        &self,
+        mut problem: Problem,
+        measured: &Array2<f64>,
+        signal_grid: Option<&[f64]>,
+        start: Instant,
+    ) -> Result<(Array2<f64>, RestoreReport)> {
         // the mean only matters to a detector noise model
         let noise_var = match self.noise {
             NoiseLevel::Model(_) => self.noise.variance(measured.mean().unwrap_or(0.0)),
@@ -452,12 +526,11 @@ impl Deconvolver for Wiener {
             SignalPrior::FitPowerLaw => Some(fit_from_measured(&mut problem, noise_var)?),
             _ => None,
         };
-        let signal = |f: f64| -> f64 {
-            match (&self.prior, &fitted) {
-                (_, Some(law)) => law.psd(f),
-                (SignalPrior::Spectrum(s), _) => s.psd_at(f),
-                (SignalPrior::PowerLaw(law), _) => law.psd(f),
-                _ => 0.0,
+        let rows_of_grid = problem.fft.rows();
+        let signal = |kx: usize, ky: usize, f: &dyn Fn() -> f64| -> f64 {
+            match (signal_grid, &fitted) {
+                (Some(g), None) => g[kx * rows_of_grid + ky],
+                _ => self.signal_at(fitted.as_ref(), f()),
             }
         };
         let flat_k = match self.prior {
@@ -521,7 +594,7 @@ impl Deconvolver for Wiener {
                             let reg = match flat_k {
                                 Some(k) => k,
                                 None => {
-                                    let s = signal(radial(kx, ky));
+                                    let s = signal(kx, ky, &|| radial(kx, ky));
                                     if s > 0.0 {
                                         noise_var / s
                                     } else {
@@ -565,6 +638,28 @@ impl Deconvolver for Wiener {
                 objective_at: Vec::new(),
             },
         ))
+    }
+}
+
+impl PreparedWiener {
+    /// Restores `measured` (of the prepared shape) with the prepared filter.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for another shape or a non-finite image.
+    pub fn restore(&self, measured: &Array2<f64>) -> Result<(Array2<f64>, RestoreReport)> {
+        let start = Instant::now();
+        if measured.dim() != self.shape {
+            return Err(Error::invalid(
+                "measured",
+                format!("{:?}", measured.dim()),
+                format!("the filter was prepared for {:?} images", self.shape),
+            ));
+        }
+        let w = &self.wiener;
+        let fit = matches!(w.prior, SignalPrior::FitPowerLaw);
+        let problem =
+            Problem::with_shared_otf(measured, &self.psf, w.boundary, 2, fit, self.otf.clone())?;
+        w.restore_problem(problem, measured, self.signal.as_deref(), start)
     }
 }
 
