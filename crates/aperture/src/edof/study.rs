@@ -460,11 +460,16 @@ fn fft_friendly_sampling(camera: &StudyCamera, q: f64, s_min: usize) -> (usize, 
 fn fold(psf: &Array2<f64>, dim: (usize, usize), centre: (usize, usize)) -> Array2<f64> {
     let (r, c) = dim;
     let (pr, pc) = psf.dim();
+    let wrap = |k: usize, from: usize, to: usize, n: usize| {
+        (k as isize - from as isize + to as isize).rem_euclid(n as isize) as usize
+    };
+    let cols: Vec<usize> = (0..pc).map(|j| wrap(j, pc / 2, centre.1, c)).collect();
     let mut out = Array2::<f64>::zeros(dim);
-    for ((i, j), v) in psf.indexed_iter() {
-        let y = (i as isize - (pr / 2) as isize + centre.0 as isize).rem_euclid(r as isize);
-        let x = (j as isize - (pc / 2) as isize + centre.1 as isize).rem_euclid(c as isize);
-        out[[y as usize, x as usize]] += v;
+    for (i, row) in psf.outer_iter().enumerate() {
+        let mut dst = out.row_mut(wrap(i, pr / 2, centre.0, r));
+        for (v, x) in row.iter().zip(&cols) {
+            dst[*x] += v;
+        }
     }
     out
 }
