@@ -5,7 +5,8 @@
 //! ([`nonuniformity`]) and reconstructions ([`reconstruct`]): aligned bicubic
 //! upsampling of one frame (the baseline), shift-and-add, interpolation with
 //! least-gradient smoothing, and regularised least squares by conjugate
-//! gradients (Tikhonov, TV).
+//! gradients (Tikhonov, TV), with the frames' noise σ estimated from the
+//! frames when it is not known ([`estimate_noise`]).
 //!
 //! This module owns the [`LinearOperator`] trait the solvers use, the
 //! [`Shift`] type and the frame checks shared by every method.
@@ -58,6 +59,12 @@
 //! - R. G. Keys, IEEE TASSP 29, 1153 (1981) (cubic convolution, a = −0.5).
 //! - S. Farsiu, M. D. Robinson, M. Elad & P. Milanfar, IEEE TIP 13, 1327 (2004)
 //!   (robust shift-and-add with the median).
+//! - Noise estimate ([`estimate_noise`]): D. L. Donoho & I. M. Johnstone,
+//!   Biometrika 81, 425 (1994) (MAD of the finest Haar detail); X. Liu,
+//!   M. Tanaka & M. Okutomi, IEEE TIP 22, 5226 (2013) (weak-texture
+//!   selection); M. Wax & T. Kailath, IEEE TASSP 33, 387 (1985) (noise
+//!   eigenvalues by MDL); D. Slepian, Bell Syst. Tech. J. 43, 3009 (1964)
+//!   (dimension of band-limited signals on a region).
 
 pub mod forward;
 pub mod nonuniformity;
@@ -69,8 +76,8 @@ pub use forward::{MultiFrameOperator, Optics};
 pub use nonuniformity::FixedPattern;
 pub use reconstruct::cg::SHIFT_CONDITION_LIMIT;
 pub use reconstruct::{
-    bicubic_upsample, estimate_noise_sigma, interpolate_smooth, shift_and_add, Combine, Lambda,
-    LeastSquares, Prior, SuperresReport,
+    bicubic_upsample, estimate_noise, estimate_noise_sigma, interpolate_smooth, shift_and_add,
+    Combine, Lambda, LeastSquares, NoiseEstimate, NoiseSource, Prior, SuperresReport,
 };
 pub use simulate::{
     parallax_shifts_px, simulate, simulate_with_depth, Capture, Parallax, TomboDesign,
