@@ -260,6 +260,10 @@ fn noise_free_r2_least_squares_reaches_40_db() {
 struct Scores {
     bicubic: f64,
     tikhonov: f64,
+    /// Tikhonov (MAP rule) with σ from `estimate_noise_sigma`, and with the
+    /// all-block Haar-diagonal MAD it replaced.
+    estimated: f64,
+    estimated_old: f64,
     /// Tikhonov with Gaussian σ = 0.005 px, uniform ±0.02 px and Gaussian
     /// σ = 0.01 px shift errors (the last one printed only).
     perturbed: [f64; 3],
@@ -308,15 +312,25 @@ fn acceptance(name: &str, scene: &Array2<f64>, full: bool) -> Scores {
             rep.lambda, rep.iterations, rep.seconds
         ),
     );
-    // σ estimated from the frames alone (what real data would give)
+    // σ estimated from the frames alone (what real data would give), and by
+    // the all-block Haar-diagonal MAD the estimator used before
     let est = aperture::superres::estimate_noise_sigma(&cap.frames).unwrap();
     let (x, rep) = LeastSquares::tikhonov(Lambda::GradientPrior { sigma: est })
         .solve(&mut op, &cap.frames)
         .unwrap();
-    report(
+    let estimated = report(
         "CG Tikhonov (MAP, σ estimated)",
         &x,
-        format!("σ̂/σ = {:.2}, λ={:.3e}", est / sigma, rep.lambda),
+        format!("σ̂/σ = {:.3}, λ={:.3e}", est / sigma, rep.lambda),
+    );
+    let old = haar_diagonal_mad(&cap.frames);
+    let (x, rep) = LeastSquares::tikhonov(Lambda::GradientPrior { sigma: old })
+        .solve(&mut op, &cap.frames)
+        .unwrap();
+    let estimated_old = report(
+        "CG Tikhonov (MAP, old σ̂)",
+        &x,
+        format!("σ̂/σ = {:.3}, λ={:.3e}", old / sigma, rep.lambda),
     );
     let lsd = LeastSquares::tikhonov(Lambda::Discrepancy { sigma });
     let (x, rep) = lsd.solve(&mut op, &cap.frames).unwrap();
@@ -384,6 +398,8 @@ fn acceptance(name: &str, scene: &Array2<f64>, full: bool) -> Scores {
     Scores {
         bicubic,
         tikhonov,
+        estimated,
+        estimated_old,
         perturbed,
     }
 }
@@ -394,6 +410,20 @@ fn check(s: &Scores, name: &str, uniform_too: bool) {
         "{name}: Tikhonov {} vs bicubic {}",
         s.tikhonov,
         s.bicubic
+    );
+    // the estimated σ is within 1–2 % of the truth: the same λ to 4 %, the
+    // same PSNR to 0.1 dB; never worse than with the old overestimate
+    assert!(
+        (s.estimated - s.tikhonov).abs() <= 0.1,
+        "{name}: σ estimated {} vs known {}",
+        s.estimated,
+        s.tikhonov
+    );
+    assert!(
+        s.estimated >= s.estimated_old,
+        "{name}: σ estimated {} vs the old estimate {}",
+        s.estimated,
+        s.estimated_old
     );
     let n = if uniform_too { 2 } else { 1 };
     for p in &s.perturbed[..n] {
@@ -607,10 +637,177 @@ fn noise_estimate_recovers_sigma_on_smooth_frames() {
             })
         })
         .collect();
+    let e = aperture::superres::estimate_noise(&frames).unwrap();
     let s = estimate_noise_sigma(&frames).unwrap();
-    // 4096 details: the MAD's relative standard error is about 1.65/√4096 = 2.6 %
+    assert_eq!(s, e.sigma);
+    eprintln!("4 smooth frames of 64², σ = 0.01: {e:?}");
+    // 3600 interior blocks: the single-frame MAD's relative standard error
+    // is 1.166/√3600 ≈ 2 %; the frames' content is sin/cos of one phase
+    // (rank 2 across the 4 frames), so the cross-frame estimate applies too
     assert!((s / 0.01 - 1.0).abs() < 0.08, "{s}");
     assert!(estimate_noise_sigma(&[Array2::zeros((1, 5))]).is_err());
+}
+
+/// The Haar-diagonal MAD over every 2×2 block of every frame: the estimator
+/// `estimate_noise_sigma` used before the weak-texture and cross-frame
+/// ones, kept here to print the comparison.
+fn haar_diagonal_mad(frames: &[Array2<f64>]) -> f64 {
+    let mut d = Vec::new();
+    for f in frames {
+        for i in (0..f.nrows() - 1).step_by(2) {
+            for j in (0..f.ncols() - 1).step_by(2) {
+                d.push(0.5 * (f[[i, j]] - f[[i, j + 1]] - f[[i + 1, j]] + f[[i + 1, j + 1]]).abs());
+            }
+        }
+    }
+    let mid = d.len() / 2;
+    let (_, med, _) = d.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
+    *med / 0.674_489_750_196_081_7
+}
+
+/// `count` frames of `scene` plus independent white Gaussian noise σ.
+fn noisy(scene: &Array2<f64>, count: usize, sigma: f64, seed: u64) -> Vec<Array2<f64>> {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let normal = rand_distr::Normal::new(0.0, sigma).unwrap();
+    (0..count)
+        .map(|_| scene.mapv(|v| v + rng.sample(normal)))
+        .collect()
+}
+
+#[test]
+fn noise_estimate_is_within_5_percent_on_white_noise() {
+    use aperture::superres::{estimate_noise, NoiseSource};
+    let flat = |side: usize| Array2::from_elem((side, side), 0.4);
+    // a ramp of 0.6 over the frame with a gentle bump: smooth, not flat
+    let gradient = |side: usize| {
+        let s = side as f64;
+        Array2::from_shape_fn((side, side), |(i, j)| {
+            let (y, x) = (i as f64 / s, j as f64 / s);
+            0.1 + 0.2 * y + 0.4 * x + 0.1 * (std::f64::consts::PI * x).sin() * (2.0 * y).cos()
+        })
+    };
+    let mut seed = 11;
+    for (scene_name, scene_of) in [
+        ("flat", &flat as &dyn Fn(usize) -> Array2<f64>),
+        ("gradient", &gradient),
+    ] {
+        // 16 frames of 128² (the TOMBO size: the cross-frame estimate) and
+        // one frame of 256² (the single-frame estimate)
+        for (count, side, source) in [
+            (16, 128, NoiseSource::CrossFrame),
+            (1, 256, NoiseSource::SingleFrame),
+        ] {
+            for sigma in [0.001, 0.01, 0.05] {
+                seed += 1;
+                let frames = noisy(&scene_of(side), count, sigma, seed);
+                let e = estimate_noise(&frames).unwrap();
+                eprintln!(
+                    "white noise, {scene_name:8} {count:2} × {side}², σ = {sigma}: σ̂/σ = {:.4} ({}; single frame {:.4} over {} blocks, cross frame {})",
+                    e.sigma / sigma,
+                    e.source.as_str(),
+                    e.single_frame / sigma,
+                    e.single_frame_blocks,
+                    e.cross_frame.map_or("-".into(), |c| format!("{:.4} on {} noise dimensions", c / sigma, e.noise_dimensions)),
+                );
+                assert!(
+                    (e.sigma / sigma - 1.0).abs() <= 0.05,
+                    "{scene_name} {count} {sigma}: {e:?}"
+                );
+                assert_eq!(e.source, source, "{scene_name} {count} {sigma}: {e:?}");
+            }
+        }
+    }
+    // 16 frames of unrelated smooth content: the cross-frame covariance keeps
+    // scene power in every dimension, the single-frame estimate is taken
+    let frames: Vec<Array2<f64>> = (0..16)
+        .map(|k| {
+            let (a, b) = (0.02 + 0.013 * k as f64, 0.05 - 0.002 * k as f64);
+            Array2::from_shape_fn((128, 128), |(i, j)| {
+                0.5 + 0.3 * (a * i as f64 + 0.7 * k as f64).sin() * (b * j as f64).cos()
+            })
+        })
+        .collect();
+    let mut rng = StdRng::seed_from_u64(3);
+    let normal = rand_distr::Normal::new(0.0, 0.01).unwrap();
+    let frames: Vec<Array2<f64>> = frames
+        .into_iter()
+        .map(|f| f.mapv(|v| v + rng.sample(normal)))
+        .collect();
+    let e = estimate_noise(&frames).unwrap();
+    eprintln!(
+        "16 unrelated smooth frames, σ = 0.01: σ̂/σ = {:.4} ({}), cross frame {:?}",
+        e.sigma / 0.01,
+        e.source.as_str(),
+        e.cross_frame.map(|c| c / 0.01)
+    );
+    assert_eq!(e.source, NoiseSource::SingleFrame, "{e:?}");
+    assert!((e.sigma / 0.01 - 1.0).abs() <= 0.05, "{e:?}");
+}
+
+#[test]
+fn noise_estimate_of_flat_tiny_and_bad_frames() {
+    use aperture::superres::{estimate_noise, estimate_noise_sigma};
+    // flat and noise-free: 0, not NaN, on one frame and on many
+    for count in [1, 16] {
+        let e = estimate_noise(&vec![Array2::from_elem((64, 64), 0.25); count]).unwrap();
+        assert_eq!(e.sigma, 0.0, "{e:?}");
+    }
+    // tiny frames still give a finite estimate near σ: from 64 to 576 blocks,
+    // so the MAD's 5–15 % standard error allows only a factor 1.5
+    for side in [2, 3, 4, 6, 8] {
+        let frames = noisy(&Array2::from_elem((side, side), 0.5), 64, 0.01, side as u64);
+        let s = estimate_noise_sigma(&frames).unwrap();
+        eprintln!("64 frames of {side}²: σ̂/σ = {:.3}", s / 0.01);
+        assert!(
+            s.is_finite() && (s / 0.01 - 1.0).abs() < 0.25,
+            "{side}: {s}"
+        );
+    }
+    assert!(estimate_noise_sigma(&[Array2::zeros((1, 5))]).is_err());
+    assert!(estimate_noise_sigma(&[]).is_err());
+    let mut nan = Array2::zeros((8, 8));
+    nan[[3, 3]] = f64::NAN;
+    assert!(estimate_noise_sigma(&[nan]).is_err());
+    assert!(estimate_noise_sigma(&[Array2::zeros((8, 8)), Array2::zeros((8, 6))]).is_err());
+}
+
+/// Acceptance of the noise estimator on the TOMBO captures: the acceptance
+/// array (16 frames of 128², cutoff 1.5 cycles per pixel) on the three
+/// 512² images at 40 and 30 dB. The Haar-diagonal MAD over all blocks was
+/// 1.4–3.9× the true σ here (12× on brick at 256²); the estimate must be
+/// within a factor 1.5, and is asserted within 5 % (measured within 1 %).
+#[test]
+fn noise_estimate_on_tombo_captures_is_within_5_percent() {
+    use aperture::superres::{estimate_noise, NoiseSource};
+    for name in ["camera", "brick", "astronaut"] {
+        let scene = load(name);
+        for snr in [40.0, 30.0] {
+            let design = TomboDesign {
+                snr_db: Some(snr),
+                ..TomboDesign::acceptance((128, 128), 2026)
+            };
+            let cap = simulate(&design, &scene).unwrap();
+            let sigma = cap.noise_sigma;
+            let t0 = std::time::Instant::now();
+            let e = estimate_noise(&cap.frames).unwrap();
+            let ms = t0.elapsed().as_secs_f64() * 1e3;
+            let old = haar_diagonal_mad(&cap.frames) / sigma;
+            let new = e.sigma / sigma;
+            eprintln!(
+                "TOMBO {name:9} {snr} dB (σ = {sigma:.3e}): old (all-block Haar MAD) {old:.3}, new {new:.4} ({}, {} noise dimensions; single frame {:.3}), {ms:.1} ms",
+                e.source.as_str(),
+                e.noise_dimensions,
+                e.single_frame / sigma
+            );
+            assert!((1.0 / 1.5..=1.5).contains(&new), "{name} {snr}: {new}");
+            assert!((new - 1.0).abs() <= 0.05, "{name} {snr}: {new}");
+            assert_eq!(e.source, NoiseSource::CrossFrame);
+            assert!(old > 1.3, "{name} {snr}: the old estimate was {old}");
+            if !cfg!(debug_assertions) {
+                assert!(ms < 100.0, "{ms} ms");
+            }
+        }
+    }
 }
 
 #[test]
