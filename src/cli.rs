@@ -261,7 +261,7 @@ pub struct SuperresArgs {
     /// Pixel fill factor (box pixels).
     #[arg(long, default_value_t = 1.0)]
     pub fill_factor: f64,
-    /// Noise standard deviation of the frames (default: estimated from them).
+    /// Noise standard deviation of the frames (default: estimated from them, across frames where they are one scene at sub-pixel shifts, else from the smooth blocks of each; see summary.json noise_estimate).
     #[arg(long)]
     pub sigma: Option<f64>,
     /// Fixed regularisation weight λ (default: chosen by --lambda-rule).

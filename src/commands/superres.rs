@@ -10,9 +10,9 @@ use anyhow::{bail, Context, Result};
 use aperture::restore::{psnr, ssim};
 use aperture::superres::registration::{register_all, Background, Method, PhaseCorrelation};
 use aperture::superres::{
-    bicubic_upsample, estimate_noise_sigma, interpolate_smooth, shift_and_add, shift_condition,
-    simulate, simulate::truth, simulate_with_depth, Combine, Lambda, LeastSquares,
-    MultiFrameOperator, Optics, Shift, SuperresReport, TomboDesign,
+    bicubic_upsample, estimate_noise, interpolate_smooth, shift_and_add, shift_condition, simulate,
+    simulate::truth, simulate_with_depth, Combine, Lambda, LeastSquares, MultiFrameOperator,
+    NoiseEstimate, Optics, Shift, SuperresReport, TomboDesign,
 };
 use ndarray::Array2;
 use serde_json::{json, Value};
@@ -397,7 +397,7 @@ pub fn superres_cmd(a: &SuperresArgs) -> Result<()> {
     };
     let cond = shift_condition(&shifts, r);
     let mode = crate::color::mode(&a.color)?;
-    let (image, report, sigma, channels) = if mode == aperture_io::images::ColorMode::PerChannel {
+    let (image, report, noise, channels) = if mode == aperture_io::images::ColorMode::PerChannel {
         // each channel reconstructed with the shifts found on the luminance
         let mut per = Vec::new();
         for p in &paths {
@@ -419,7 +419,7 @@ pub fn superres_cmd(a: &SuperresArgs) -> Result<()> {
             out[0].0.clone()
         };
         let rep = out[0].1.clone();
-        let sig0 = out[0].2;
+        let sig0 = out[0].2.clone();
         (
             lum,
             rep,
@@ -430,6 +430,7 @@ pub fn superres_cmd(a: &SuperresArgs) -> Result<()> {
         let (i, r2, s2) = reconstruct(a, &frames, &shifts, r, cond)?;
         (i, r2, s2, None)
     };
+    let (sigma, estimate) = noise;
     if let Some(((i, j), v)) = image.indexed_iter().find(|(_, v)| !v.is_finite()) {
         bail!("the reconstruction has a non-finite pixel ({i}, {j}) = {v} (shift condition {cond:.3e}); check the shifts");
     }
@@ -491,7 +492,15 @@ pub fn superres_cmd(a: &SuperresArgs) -> Result<()> {
         "seconds": sig(report.seconds),
         "shift_condition": sig(cond),
         "noise_sigma": sig(sigma),
-        "noise_sigma_source": if a.sigma.is_some() { "--sigma" } else { "estimated from the frames (Haar-diagonal MAD; an upper bound on aliased frames)" },
+        "noise_sigma_source": if a.sigma.is_some() { "--sigma" } else { "estimated from the frames (aperture::superres::estimate_noise): the mean noise eigenvalue of the frames' covariance across frames (Wax–Kailath MDL), or the Haar-diagonal MAD over the blocks without structure when that is lower or the only one; see noise_estimate" },
+        "noise_estimate": estimate.as_ref().map(|e| json!({
+            "used": e.source.as_str(),
+            "cross_frame": e.cross_frame.map(sig),
+            "noise_dimensions": e.noise_dimensions,
+            "group_size": e.group_size,
+            "single_frame": sig(e.single_frame),
+            "single_frame_blocks": e.single_frame_blocks,
+        })),
         "optics": a.cutoff.map(|c| json!({"diffraction_cutoff_cyc_per_lowres_px": c})),
         "fill_factor": a.fill_factor,
         "color": a.color,
@@ -549,6 +558,9 @@ fn direct_report(method: &str, t0: std::time::Instant, cond: f64) -> SuperresRep
     }
 }
 
+/// The noise σ a reconstruction used, with its estimate (without `--sigma`).
+type NoiseUsed = (f64, Option<NoiseEstimate>);
+
 /// One reconstruction of `frames` (one channel) with `shifts`; returns the
 /// image, the report and the noise σ used.
 fn reconstruct(
@@ -557,7 +569,7 @@ fn reconstruct(
     shifts: &[Shift],
     r: usize,
     cond: f64,
-) -> Result<(Array2<f64>, SuperresReport, f64)> {
+) -> Result<(Array2<f64>, SuperresReport, NoiseUsed)> {
     let dim = frames[0].dim();
     let optics = match a.cutoff {
         Some(c) => vec![Optics::Diffraction {
@@ -565,10 +577,17 @@ fn reconstruct(
         }],
         None => vec![Optics::None],
     };
-    let sigma = match a.sigma {
-        Some(s) => s,
-        None => estimate_noise_sigma(frames)?,
+    let (sigma, estimate) = match a.sigma {
+        Some(s) => (s, None),
+        None => {
+            let e = estimate_noise(frames)?;
+            (e.sigma, Some(e))
+        }
     };
+    let needs_sigma = matches!(a.method.as_str(), "tikhonov" | "tv") && a.lambda.is_none();
+    if needs_sigma && estimate.is_some() && sigma <= 0.0 {
+        bail!("the frames show no noise (estimated σ = 0: noise-free or flat frames), so --lambda-rule {} has no σ to use; give --sigma S or --lambda L", a.lambda_rule);
+    }
     let (image, report): (Array2<f64>, SuperresReport) = match a.method.as_str() {
         "tikhonov" | "tv" => {
             let lambda = match (a.lambda, a.lambda_rule.as_str()) {
@@ -608,5 +627,5 @@ fn reconstruct(
             bail!("--method {other}: use tikhonov, tv, shift-add, median, interpolate or bicubic")
         }
     };
-    Ok((image, report, sigma))
+    Ok((image, report, (sigma, estimate)))
 }
