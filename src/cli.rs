@@ -261,6 +261,12 @@ pub struct SuperresArgs {
     /// Pixel fill factor (box pixels).
     #[arg(long, default_value_t = 1.0)]
     pub fill_factor: f64,
+    /// Flat-field correction before registration: GAIN.npy,OFFSET.npy, each
+    /// (frames, rows, columns) as `multiaperture simulate --write-flat-field`
+    /// writes them, or one (rows, columns) map for every frame; each frame
+    /// becomes (frame − offset)/gain.
+    #[arg(long, value_name = "GAIN.npy,OFFSET.npy")]
+    pub flat_field: Option<String>,
     /// Noise standard deviation of the frames (default: estimated from them, across frames where they are one scene at sub-pixel shifts, else from the smooth blocks of each; see summary.json noise_estimate).
     #[arg(long)]
     pub sigma: Option<f64>,

@@ -1064,3 +1064,96 @@ fn simulate_depth_and_fixed_pattern_bad_input_exits_2_and_writes_nothing() {
     // the flat field needs a pattern
     run(&design, &["--write-flat-field"], &["--fixed-pattern"]);
 }
+
+/// `superres --flat-field` removes a fixed pattern before registration and
+/// reconstruction: with 5 % gain and 1 % offset spread the uncorrected
+/// reconstruction loses dB, the corrected one matches the capture without
+/// the pattern (the same noise draws), with registered shifts too; a gain
+/// map of another size or with a non-positive gain exits 2.
+#[test]
+fn flat_field_correction_recovers_the_clean_reconstruction() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let design = repo("examples/tombo.toml");
+    let scene = repo("data/images/camera.png");
+    let (clean, _, _) = simulate_ok(d, &design, &scene, "clean", &[]);
+    let (fp, _, _) = simulate_ok(
+        d,
+        &design,
+        &scene,
+        "fp",
+        &["--fixed-pattern", "0.05,0.01", "--write-flat-field"],
+    );
+    let shifts = clean.join("shifts.csv");
+    let shifts = shifts.to_str().unwrap();
+    let ff = format!(
+        "{},{}",
+        fp.join("gain.npy").display(),
+        fp.join("offset.npy").display()
+    );
+    let psnr = |v: &Value| v["psnr_db"].as_f64().unwrap();
+    let reference = psnr(&superres(d, &clean, &["--shifts", shifts]));
+    let raw = psnr(&superres(d, &fp, &["--shifts", shifts, "--sigma", "0.003"]));
+    let fixed = superres(d, &fp, &["--shifts", shifts, "--flat-field", &ff]);
+    let registered = superres(
+        d,
+        &fp,
+        &[
+            "--flat-field",
+            &ff,
+            "--register",
+            "phase",
+            "--lambda-rule",
+            "gradient-prior",
+        ],
+    );
+    eprintln!(
+        "flat field: clean {reference:.2} dB, pattern uncorrected {raw:.2}, corrected {:.2}, corrected + registered {:.2}",
+        psnr(&fixed),
+        psnr(&registered)
+    );
+    assert!(
+        raw < reference - 1.0,
+        "the pattern should cost over 1 dB: {raw} vs {reference}"
+    );
+    assert!(
+        (psnr(&fixed) - reference).abs() < 0.05,
+        "{} vs {reference}",
+        psnr(&fixed)
+    );
+    assert!(psnr(&registered) > reference - 0.5);
+    assert_eq!(fixed["flat_field"], Value::String(ff.clone()));
+    // bad maps
+    let gain = fp.join("gain.npy");
+    let small = save_npy(d, "small.npy", &ndarray::Array2::ones((8, 8)));
+    let zero = save_npy(d, "zero.npy", &ndarray::Array2::zeros((128, 128)));
+    for (bad, what) in [
+        (
+            format!("{small},{}", fp.join("offset.npy").display()),
+            "8×8",
+        ),
+        (
+            format!("{zero},{}", fp.join("offset.npy").display()),
+            "positive",
+        ),
+        (gain.display().to_string(), "two files"),
+    ] {
+        let out = d.join("bad");
+        let (code, _, stderr) = aperture(
+            d,
+            &[
+                "superres",
+                fp.to_str().unwrap(),
+                "--scale",
+                "4",
+                "--flat-field",
+                &bad,
+                "--out",
+                out.to_str().unwrap(),
+            ],
+        );
+        assert_eq!(code, Some(2), "{bad}: {stderr}");
+        assert!(stderr.contains(what), "{bad}: {stderr}");
+        assert!(!out.exists());
+    }
+}

@@ -315,6 +315,47 @@ fn read_shifts(path: &Path, frames: usize) -> Result<Vec<Shift>> {
     Ok(out)
 }
 
+/// The flat field of `--flat-field GAIN.npy,OFFSET.npy` for `frames` frames
+/// of `dim`: per-frame maps, or one map repeated for every frame.
+fn read_flat_field(
+    spec: &str,
+    frames: usize,
+    dim: (usize, usize),
+) -> Result<aperture::superres::FixedPattern> {
+    let parts: Vec<&str> = spec.split(',').map(str::trim).collect();
+    let [gain_path, offset_path] = parts[..] else {
+        bail!("--flat-field {spec}: give GAIN.npy,OFFSET.npy (two files, comma-separated)");
+    };
+    let load = |what: &str, path: &str| -> Result<Vec<Array2<f64>>> {
+        let planes = aperture_io::arrays::read_npy_planes(std::path::Path::new(path))
+            .with_context(|| format!("--flat-field: the {what} map"))?;
+        let planes = match planes.len() {
+            1 => vec![planes[0].clone(); frames],
+            n if n == frames => planes,
+            n => bail!("--flat-field: the {what} map {path} has {n} planes for {frames} frames; give one per frame, or one (rows, columns) map for all"),
+        };
+        if let Some(p) = planes.iter().find(|p| p.dim() != dim) {
+            bail!(
+                "--flat-field: the {what} map {path} is {}×{}, the frames {}×{}",
+                p.nrows(),
+                p.ncols(),
+                dim.0,
+                dim.1
+            );
+        }
+        if let Some(v) = planes.iter().flatten().find(|v| !v.is_finite()) {
+            bail!("--flat-field: the {what} map {path} holds {v}; maps must be finite");
+        }
+        Ok(planes)
+    };
+    let gain = load("gain", gain_path)?;
+    if let Some(v) = gain.iter().flatten().find(|v| **v <= 0.0) {
+        bail!("--flat-field: the gain map {gain_path} holds {v}; gains must be positive (1 = nominal)");
+    }
+    let offset = load("offset", offset_path)?;
+    Ok(aperture::superres::FixedPattern { gain, offset })
+}
+
 /// `aperture superres`.
 pub fn superres_cmd(a: &SuperresArgs) -> Result<()> {
     let paths = frame_paths(&a.frames)?;
@@ -343,6 +384,13 @@ pub fn superres_cmd(a: &SuperresArgs) -> Result<()> {
                 dim.1
             );
         }
+    }
+    let flat_field = match &a.flat_field {
+        Some(spec) => Some(read_flat_field(spec, frames.len(), dim)?),
+        None => None,
+    };
+    if let Some(ff) = &flat_field {
+        frames = ff.correct(&frames)?;
     }
     let r = a.scale;
     if !(1..=16).contains(&r) {
@@ -409,7 +457,10 @@ pub fn superres_cmd(a: &SuperresArgs) -> Result<()> {
         }
         let mut out = Vec::new();
         for c in 0..nch {
-            let fr: Vec<Array2<f64>> = per.iter().map(|f| f[c].clone()).collect();
+            let mut fr: Vec<Array2<f64>> = per.iter().map(|f| f[c].clone()).collect();
+            if let Some(ff) = &flat_field {
+                fr = ff.correct(&fr)?;
+            }
             out.push(reconstruct(a, &fr, &shifts, r, cond)?);
         }
         let lum = if nch == 3 {
@@ -505,6 +556,7 @@ pub fn superres_cmd(a: &SuperresArgs) -> Result<()> {
         "fill_factor": a.fill_factor,
         "color": a.color,
         "channels_reconstructed": channels.as_ref().map_or(1, |c| c.len()),
+        "flat_field": a.flat_field,
         "shifts": shifts.iter().map(|s| json!([sig(s.dx_px), sig(s.dy_px)])).collect::<Vec<_>>(),
         "shifts_source": if a.shifts.is_some() { "file" } else { "registration" },
         "registration": registration,
