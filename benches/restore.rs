@@ -43,26 +43,12 @@ use aperture::through_focus::linspace;
 use criterion::measurement::WallTime;
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion, SamplingMode};
 use ndarray::Array2;
-use std::f64::consts::PI;
 use std::hint::black_box;
 use std::time::Duration;
 
-/// The synthetic scene, defined identically in `bench/peers_restore.py`:
-/// `0.5 + 0.2·sin(2πi/97)·cos(2πj/61) + 0.1·sin(2π(i + 2j)/37)`, plus 0.15 on
-/// the dark squares of a checkerboard of 128-pixel blocks (values in [0.2, 0.95]).
-fn scene(n: usize) -> Array2<f64> {
-    Array2::from_shape_fn((n, n), |(i, j)| {
-        let (y, x) = (i as f64, j as f64);
-        let block = if ((i / 128) + (j / 128)) % 2 == 0 {
-            0.15
-        } else {
-            0.0
-        };
-        0.5 + 0.2 * (2.0 * PI * y / 97.0).sin() * (2.0 * PI * x / 61.0).cos()
-            + 0.1 * (2.0 * PI * (y + 2.0 * x) / 37.0).sin()
-            + block
-    })
-}
+#[path = "bench_scene.rs"]
+mod bench_scene;
+use bench_scene::scene;
 
 /// Depth layer (0..16) of pixel `(i, j)`: 64-pixel blocks labelled
 /// `(i/64 + 3·(j/64)) mod 16`, as in `bench/peers_restore.py`.

@@ -15,25 +15,12 @@
 
 use aperture::superres::{simulate, Lambda, LeastSquares, TomboDesign};
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
-use ndarray::Array2;
-use std::f64::consts::PI;
 use std::hint::black_box;
 use std::time::Duration;
 
-/// The synthetic scene of `benches/restore.rs` and `bench/peers_superres.py`.
-fn scene(n: usize) -> Array2<f64> {
-    Array2::from_shape_fn((n, n), |(i, j)| {
-        let (y, x) = (i as f64, j as f64);
-        let block = if ((i / 128) + (j / 128)) % 2 == 0 {
-            0.15
-        } else {
-            0.0
-        };
-        0.5 + 0.2 * (2.0 * PI * y / 97.0).sin() * (2.0 * PI * x / 61.0).cos()
-            + 0.1 * (2.0 * PI * (y + 2.0 * x) / 37.0).sin()
-            + block
-    })
-}
+#[path = "bench_scene.rs"]
+mod bench_scene;
+use bench_scene::scene;
 
 fn superres(c: &mut Criterion) {
     let mut g = c.benchmark_group("superres");
