@@ -105,22 +105,6 @@ fn superres(dir: &Path, sim: &Path, extra: &[&str]) -> Value {
     json_of(&stdout)
 }
 
-/// The Haar-diagonal MAD over every 2×2 block of every frame: the noise
-/// estimate `aperture superres` used before the cross-frame one.
-fn haar_diagonal_mad(frames: &[ndarray::Array2<f64>]) -> f64 {
-    let mut d = Vec::new();
-    for f in frames {
-        for i in (0..f.nrows() - 1).step_by(2) {
-            for j in (0..f.ncols() - 1).step_by(2) {
-                d.push(0.5 * (f[[i, j]] - f[[i, j + 1]] - f[[i + 1, j]] + f[[i + 1, j + 1]]).abs());
-            }
-        }
-    }
-    let mid = d.len() / 2;
-    let (_, med, _) = d.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
-    *med / 0.674_489_750_196_081_7
-}
-
 /// Issue 4 §4 acceptance on one image: the regularised reconstruction beats
 /// aligned bicubic upsampling of one sub-image by ≥ 3 dB with the true
 /// shifts, and with registered shifts stays within `registered_db` (0.5 dB,
@@ -189,7 +173,7 @@ fn acceptance(image: &str, end_to_end: bool, registered_db: f64) {
                 aperture_io::images::read_gray(&sim.join(format!("frame_{k:02}.tiff"))).unwrap()
             })
             .collect();
-        let old = haar_diagonal_mad(&frames);
+        let old = aperture::superres::reconstruct::all_blocks_haar_mad(&frames).unwrap();
         let with_sigma = |s: f64, known_shifts: bool| {
             let s = format!("{s:e}");
             let mut args = vec!["--sigma", &s];

@@ -323,7 +323,7 @@ fn acceptance(name: &str, scene: &Array2<f64>, full: bool) -> Scores {
         &x,
         format!("σ̂/σ = {:.3}, λ={:.3e}", est / sigma, rep.lambda),
     );
-    let old = haar_diagonal_mad(&cap.frames);
+    let old = aperture::superres::reconstruct::all_blocks_haar_mad(&cap.frames).unwrap();
     let (x, rep) = LeastSquares::tikhonov(Lambda::GradientPrior { sigma: old })
         .solve(&mut op, &cap.frames)
         .unwrap();
@@ -648,23 +648,6 @@ fn noise_estimate_recovers_sigma_on_smooth_frames() {
     assert!(estimate_noise_sigma(&[Array2::zeros((1, 5))]).is_err());
 }
 
-/// The Haar-diagonal MAD over every 2×2 block of every frame: the estimator
-/// `estimate_noise_sigma` used before the weak-texture and cross-frame
-/// ones, kept here to print the comparison.
-fn haar_diagonal_mad(frames: &[Array2<f64>]) -> f64 {
-    let mut d = Vec::new();
-    for f in frames {
-        for i in (0..f.nrows() - 1).step_by(2) {
-            for j in (0..f.ncols() - 1).step_by(2) {
-                d.push(0.5 * (f[[i, j]] - f[[i, j + 1]] - f[[i + 1, j]] + f[[i + 1, j + 1]]).abs());
-            }
-        }
-    }
-    let mid = d.len() / 2;
-    let (_, med, _) = d.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
-    *med / 0.674_489_750_196_081_7
-}
-
 /// `count` frames of `scene` plus independent white Gaussian noise σ.
 fn noisy(scene: &Array2<f64>, count: usize, sigma: f64, seed: u64) -> Vec<Array2<f64>> {
     let mut rng = StdRng::seed_from_u64(seed);
@@ -791,7 +774,8 @@ fn noise_estimate_on_tombo_captures_is_within_5_percent() {
             let t0 = std::time::Instant::now();
             let e = estimate_noise(&cap.frames).unwrap();
             let ms = t0.elapsed().as_secs_f64() * 1e3;
-            let old = haar_diagonal_mad(&cap.frames) / sigma;
+            let old =
+                aperture::superres::reconstruct::all_blocks_haar_mad(&cap.frames).unwrap() / sigma;
             let new = e.sigma / sigma;
             eprintln!(
                 "TOMBO {name:9} {snr} dB (σ = {sigma:.3e}): old (all-block Haar MAD) {old:.3}, new {new:.4} ({}, {} noise dimensions; single frame {:.3}), {ms:.1} ms",

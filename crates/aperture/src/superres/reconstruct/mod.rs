@@ -25,7 +25,9 @@ pub mod shift_add;
 pub use bicubic::bicubic_upsample;
 pub use cg::{conjugate_gradient, Lambda, LeastSquares, Prior};
 pub use interpolate::interpolate_smooth;
-pub use noise::{estimate_noise, estimate_noise_sigma, NoiseEstimate, NoiseSource};
+pub use noise::{
+    all_blocks_haar_mad, estimate_noise, estimate_noise_sigma, NoiseEstimate, NoiseSource,
+};
 pub use shift_add::{shift_and_add, Combine};
 
 /// What a reconstruction did.

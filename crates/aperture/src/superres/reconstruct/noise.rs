@@ -315,6 +315,38 @@ fn single_frame_sigma(blocks: &[Blocks]) -> (f64, usize) {
 }
 
 /// Median of `v` (the mean of the two middle values for an even length).
+/// The classic all-block estimate: the median absolute value of the finest
+/// diagonal Haar detail `(x₀₀ − x₀₁ − x₁₀ + x₁₁)/2` over every 2×2 block of
+/// every frame, over 0.6745 (D. L. Donoho & I. M. Johnstone, Biometrika 81,
+/// 425 (1994)). Exact for white noise on smooth frames, but image detail at
+/// the frames' Nyquist frequency adds to it: on aliased TOMBO frames it
+/// reads 1.4–12× the true σ, which is why [`estimate_noise`] does not use
+/// it. Kept as the baseline the tests compare against.
+///
+/// # Errors
+/// [`Error::InvalidInput`] for no frames or frames smaller than 2×2.
+pub fn all_blocks_haar_mad(frames: &[Array2<f64>]) -> Result<f64> {
+    let mut d = Vec::new();
+    for f in frames {
+        if f.nrows() < 2 || f.ncols() < 2 {
+            return Err(Error::invalid(
+                "frames",
+                format!("{}×{}", f.nrows(), f.ncols()),
+                "frames must be at least 2×2 to estimate the noise",
+            ));
+        }
+        for i in (0..f.nrows() - 1).step_by(2) {
+            for j in (0..f.ncols() - 1).step_by(2) {
+                d.push(0.5 * (f[[i, j]] - f[[i, j + 1]] - f[[i + 1, j]] + f[[i + 1, j + 1]]).abs());
+            }
+        }
+    }
+    if d.is_empty() {
+        return Err(Error::invalid("frames", "none", "give at least one frame"));
+    }
+    Ok(median(&mut d) / 0.674_489_750_196_081_7)
+}
+
 fn median(v: &mut [f64]) -> f64 {
     let (len, mid) = (v.len(), v.len() / 2);
     let (lower, m, _) = v.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
