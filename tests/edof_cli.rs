@@ -462,3 +462,50 @@ fn validate_reports_the_study_pixels() {
         r.stderr
     );
 }
+
+/// A depth map may hold `inf` (the sky): the pixels at infinity form their
+/// own layer, scored with the PSF of W20(∞), and JSON writes "inf".
+#[test]
+fn depth_map_with_sky_at_infinity() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = small_design(dir.path(), "designs = [\"clear\", \"cubic\"]");
+    // the 96² centre crop (rows and columns 208..304): the upper 16 rows are sky
+    let z = ndarray::Array2::from_shape_fn(
+        (512, 512),
+        |(i, _)| if i < 224 { f64::INFINITY } else { 2.0 },
+    );
+    let depth = dir.path().join("depth.npy");
+    ndarray_npy::write_npy(&depth, &z).unwrap();
+    let out = dir.path().join("out");
+    let scene = repo("data/images/camera.png");
+    let r = aperture(
+        dir.path(),
+        &[
+            "edof",
+            design.to_str().unwrap(),
+            "--scene",
+            scene.to_str().unwrap(),
+            "--depth",
+            depth.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    assert_eq!(r.code, Some(0), "{}\n{}", r.stdout, r.stderr);
+    let sum = read_json(&out.join("summary.json"));
+    assert_eq!(sum["range_m"][1], "inf");
+    let layers = sum["depth_map"][0]["layers"].as_array().unwrap();
+    let sky = layers
+        .iter()
+        .find(|l| l["distance_m"] == "inf")
+        .expect("a layer at inf");
+    assert_eq!(sky["pixels"], 16 * 96);
+    assert!(sky["psnr_db"].as_f64().unwrap().is_finite());
+    // the clear lens focused at 2 m blurs the sky: it restores worse than the 2 m layer
+    let focused = layers
+        .iter()
+        .find(|l| l["distance_m"].as_f64() == Some(2.0))
+        .expect("2 m layer");
+    assert!(sky["psnr_db"].as_f64().unwrap() < focused["psnr_db"].as_f64().unwrap());
+}
