@@ -109,7 +109,7 @@ pub fn frame(
     let (f, n0, lam) = (sys.focal_length_m, sys.f_number, sys.spectrum.reference_m);
     let depth_range = match depth {
         Some(z) => {
-            if let Some(((i, j), v)) = z.indexed_iter().find(|(_, v)| !(**v > 0.0)) {
+            if let Some(((i, j), v)) = z.indexed_iter().find(|(_, v)| v.is_nan() || **v <= 0.0) {
                 bail!("--depth: pixel ({i}, {j}) is {v}; depths are object distances in metres, positive (inf for the sky)");
             }
             let lo = z.iter().cloned().fold(f64::INFINITY, f64::min);
