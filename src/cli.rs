@@ -41,9 +41,13 @@ pub enum Command {
     /// Digital extended depth of field: restored PSNR/SSIM over an object
     /// range for a clear lens, the lens stopped down, a log asphere and a
     /// cubic mask (parameters searched), each with one mid-range Wiener
-    /// filter, and a noise-regime map.
+    /// filter, and a noise-regime map. The range may reach infinity
+    /// (`far_m = inf`); a `[detector]` in the design gives box pixels of its
+    /// pitch (the optics integrated over each pixel and aliased as on the
+    /// sensor), else point samples of λN/Q.
     ///
     /// Example: aperture edof examples/edof.toml --out edof-out
+    /// (examples/edof_sensor.toml: the same with 2 µm pixels)
     Edof(EdofArgs),
     /// Multiaperture (TOMBO-style) imaging: analysis of a lenslet array.
     #[command(subcommand)]
@@ -314,7 +318,7 @@ pub struct EdofArgs {
     /// Scene image (PNG/TIFF, gray or colour → luminance), overriding edof.scene.
     #[arg(long, conflicts_with = "target")]
     pub scene: Option<PathBuf>,
-    /// Depth map (.npy, metres) of the scene.
+    /// Depth map (.npy, float, object distance in metres per scene pixel; inf for the sky) of the scene.
     #[arg(long, requires = "scene")]
     pub depth: Option<PathBuf>,
     /// Synthetic target instead of an image: siemens_star, slanted_edge, bars, points.
