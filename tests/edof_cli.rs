@@ -323,6 +323,31 @@ fn bad_scenes_exit_2() {
     rejected("scene_size = 4000", &[], &["scene_size"]);
 }
 
+/// Runs `aperture edof DESIGN --scene camera.png --depth z.npy`, asserts
+/// success and returns the output folder.
+fn run_depth_study(dir: &Path, design: &Path, z: &ndarray::Array2<f64>) -> PathBuf {
+    let depth = dir.join("depth.npy");
+    ndarray_npy::write_npy(&depth, z).unwrap();
+    let out = dir.join("out");
+    let scene = repo("data/images/camera.png");
+    let r = aperture(
+        dir,
+        &[
+            "edof",
+            design.to_str().unwrap(),
+            "--scene",
+            scene.to_str().unwrap(),
+            "--depth",
+            depth.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    assert_eq!(r.code, Some(0), "{}\n{}", r.stdout, r.stderr);
+    out
+}
+
 #[test]
 fn depth_map_scene_is_scored_per_layer() {
     let dir = tempfile::tempdir().unwrap();
@@ -337,25 +362,7 @@ fn depth_map_scene_is_scored_per_layer() {
             2.0
         }
     });
-    let depth = dir.path().join("depth.npy");
-    ndarray_npy::write_npy(&depth, &z).unwrap();
-    let out = dir.path().join("out");
-    let scene = repo("data/images/camera.png");
-    let r = aperture(
-        dir.path(),
-        &[
-            "edof",
-            design.to_str().unwrap(),
-            "--scene",
-            scene.to_str().unwrap(),
-            "--depth",
-            depth.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ],
-    );
-    assert_eq!(r.code, Some(0), "{}\n{}", r.stdout, r.stderr);
+    let out = run_depth_study(dir.path(), &design, &z);
     let rows = edof_rows(&out);
     let clear: Vec<_> = rows.iter().filter(|r| r.0 == "clear").collect();
     // the 96² centre crop spans the three strips: three layers, near to far
@@ -383,6 +390,7 @@ fn depth_map_scene_is_scored_per_layer() {
     ndarray_npy::write_npy(&bad, &z.slice(ndarray::s![..100, ..]).to_owned()).unwrap();
     let neg = dir.path().join("neg.npy");
     ndarray_npy::write_npy(&neg, &z.mapv(|v| if v > 2.05 { -1.0 } else { v })).unwrap();
+    let scene = repo("data/images/camera.png");
     for (file, frag) in [(&bad, "does not match"), (&neg, "positive")] {
         let out2 = dir.path().join("out2");
         let r = aperture(
@@ -474,25 +482,7 @@ fn depth_map_with_sky_at_infinity() {
         (512, 512),
         |(i, _)| if i < 224 { f64::INFINITY } else { 2.0 },
     );
-    let depth = dir.path().join("depth.npy");
-    ndarray_npy::write_npy(&depth, &z).unwrap();
-    let out = dir.path().join("out");
-    let scene = repo("data/images/camera.png");
-    let r = aperture(
-        dir.path(),
-        &[
-            "edof",
-            design.to_str().unwrap(),
-            "--scene",
-            scene.to_str().unwrap(),
-            "--depth",
-            depth.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ],
-    );
-    assert_eq!(r.code, Some(0), "{}\n{}", r.stdout, r.stderr);
+    let out = run_depth_study(dir.path(), &design, &z);
     let sum = read_json(&out.join("summary.json"));
     assert_eq!(sum["range_m"][1], "inf");
     let layers = sum["depth_map"][0]["layers"].as_array().unwrap();
