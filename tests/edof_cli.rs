@@ -95,22 +95,21 @@ regimes_read_noise_e = [3]
     p
 }
 
-/// Runs `aperture edof DESIGN --out DIR/out --quiet`, asserts success and
-/// returns the output folder.
-fn run_study(dir: &Path, design: &Path) -> PathBuf {
+/// Runs `aperture edof DESIGN [extra…] --out DIR/out --quiet`, asserts
+/// success and returns the output folder.
+fn run_study_with(dir: &Path, design: &Path, extra: &[&str]) -> PathBuf {
     let out = dir.join("out");
-    let r = aperture(
-        dir,
-        &[
-            "edof",
-            design.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ],
-    );
+    let mut args = vec!["edof", design.to_str().unwrap()];
+    args.extend(extra);
+    args.extend(["--out", out.to_str().unwrap(), "--quiet"]);
+    let r = aperture(dir, &args);
     assert_eq!(r.code, Some(0), "{}\n{}", r.stdout, r.stderr);
     out
+}
+
+/// [`run_study_with`] without extra arguments.
+fn run_study(dir: &Path, design: &Path) -> PathBuf {
+    run_study_with(dir, design, &[])
 }
 
 #[test]
@@ -328,24 +327,17 @@ fn bad_scenes_exit_2() {
 fn run_depth_study(dir: &Path, design: &Path, z: &ndarray::Array2<f64>) -> PathBuf {
     let depth = dir.join("depth.npy");
     ndarray_npy::write_npy(&depth, z).unwrap();
-    let out = dir.join("out");
     let scene = repo("data/images/camera.png");
-    let r = aperture(
+    run_study_with(
         dir,
+        design,
         &[
-            "edof",
-            design.to_str().unwrap(),
             "--scene",
             scene.to_str().unwrap(),
             "--depth",
             depth.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
         ],
-    );
-    assert_eq!(r.code, Some(0), "{}\n{}", r.stdout, r.stderr);
-    out
+    )
 }
 
 #[test]

@@ -253,10 +253,8 @@ pub struct QualityRow {
     pub ssim: f64,
 }
 
-/// Checks a scene: finite, in `[0, 1]`, sides in
-/// `MIN_SCENE_SIDE..=MAX_SCENE_SIDE`.
-fn check_scene(scene: &Array2<f64>) -> Result<()> {
-    let (r, c) = scene.dim();
+/// Checks a scene shape: sides in `MIN_SCENE_SIDE..=MAX_SCENE_SIDE`.
+fn check_scene_dim((r, c): (usize, usize)) -> Result<()> {
     if !(MIN_SCENE_SIDE..=MAX_SCENE_SIDE).contains(&r)
         || !(MIN_SCENE_SIDE..=MAX_SCENE_SIDE).contains(&c)
     {
@@ -266,6 +264,13 @@ fn check_scene(scene: &Array2<f64>) -> Result<()> {
             format!("each side must be in {MIN_SCENE_SIDE}..={MAX_SCENE_SIDE} samples"),
         ));
     }
+    Ok(())
+}
+
+/// Checks a scene: finite, in `[0, 1]`, sides in
+/// `MIN_SCENE_SIDE..=MAX_SCENE_SIDE`.
+fn check_scene(scene: &Array2<f64>) -> Result<()> {
+    check_scene_dim(scene.dim())?;
     check_array("scene", scene)?;
     if let Some(v) = scene.iter().find(|v| !(0.0..=1.0).contains(*v)) {
         return Err(Error::invalid(
@@ -557,16 +562,7 @@ impl PsfBank {
                 format!("a design cannot open beyond the camera's N0 = {n0}"),
             ));
         }
-        let (r, c) = scene_dim;
-        if !(MIN_SCENE_SIDE..=MAX_SCENE_SIDE).contains(&r)
-            || !(MIN_SCENE_SIDE..=MAX_SCENE_SIDE).contains(&c)
-        {
-            return Err(Error::invalid(
-                "scene",
-                format!("{r}×{c}"),
-                format!("each side must be in {MIN_SCENE_SIDE}..={MAX_SCENE_SIDE} samples"),
-            ));
-        }
+        check_scene_dim(scene_dim)?;
         if distances_m.is_empty() {
             return Err(Error::invalid(
                 "distances_m",

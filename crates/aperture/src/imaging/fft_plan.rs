@@ -50,6 +50,13 @@ pub(crate) fn plan(len: usize, inverse: bool) -> Arc<dyn Fft<f64>> {
     }
 }
 
+/// The plain row emitter of an inverse row pass (`RealFft2::rows_inverse_with`):
+/// copies the values, no sums.
+pub(crate) fn copy_row(_: usize, out: &mut [f64], values: &[f64]) -> (f64, f64) {
+    out.copy_from_slice(values);
+    (0.0, 0.0)
+}
+
 /// Smallest length `≥ n` whose only prime factors are 2, 3 and 5 (fast FFTs).
 pub(crate) fn smooth_len(n: usize) -> usize {
     let mut m = n.max(1);
@@ -427,10 +434,7 @@ impl RealFft2 {
         nc: usize,
         out: &mut [f64],
     ) {
-        self.rows_inverse_with(spec, y0, x0, nc, out, |_, o, v| {
-            o.copy_from_slice(v);
-            (0.0, 0.0)
-        });
+        self.rows_inverse_with(spec, y0, x0, nc, out, copy_row);
     }
 
     /// As [`RealFft2::rows_inverse`], but each output row `i` (of `out`)

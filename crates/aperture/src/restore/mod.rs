@@ -140,6 +140,7 @@ pub enum Boundary {
 
 pub(crate) use crate::error::check_array;
 pub(crate) use crate::imaging::fft_plan::check_array_fast;
+pub(crate) use crate::imaging::fft_plan::copy_row;
 
 impl Fft2 {
     /// Frequencies `(fx, fy)` in cycles per pixel of spectrum index `(kx, ky)`.
@@ -191,13 +192,8 @@ impl Fft2 {
     where
         G: Fn(usize, &mut [Complex64], &[Complex64]) -> (f64, f64) + Sync + Send,
     {
-        let cols = self.cols();
-        let fill =
-            |y: usize, dst: &mut [f64]| dst.copy_from_slice(&input[y * cols..(y + 1) * cols]);
-        let emit = |_: usize, o: &mut [f64], v: &[f64]| {
-            o.copy_from_slice(v);
-            (0.0, 0.0)
-        };
+        let fill = rows_of(input, self.cols());
+        let emit = copy_row;
         let (sums, _, finite) = self.filter_with(fill, otf, spec, out, gain, emit);
         (sums, finite)
     }
@@ -316,6 +312,12 @@ impl Otf {
             .as_deref()
             .expect("Problem built without a stored OTF")
     }
+}
+
+/// The row filler of the row-major image `x` (`cols` wide) for a forward
+/// row pass.
+pub(crate) fn rows_of(x: &[f64], cols: usize) -> impl Fn(usize, &mut [f64]) + Sync + '_ {
+    move |y, dst| dst.copy_from_slice(&x[y * cols..(y + 1) * cols])
 }
 
 /// `block *= h` (or `h̄` when `adjoint`), element-wise; no sums.

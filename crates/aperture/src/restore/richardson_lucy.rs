@@ -25,7 +25,7 @@
 //! - The FFT plans and all buffers are made once; an iteration costs four
 //!   real 2D FFTs of the working grid.
 
-use super::{apply_otf, Boundary, Deconvolver, Problem, RestoreReport};
+use super::{apply_otf, copy_row, rows_of, Boundary, Deconvolver, Problem, RestoreReport};
 use crate::error::{Error, Result};
 use ndarray::Array2;
 use rayon::prelude::*;
@@ -118,11 +118,6 @@ impl RichardsonLucy {
     }
 }
 
-/// The row filler of the image `x` (`cols` wide) for a row pass.
-fn rows_of(x: &[f64], cols: usize) -> impl Fn(usize, &mut [f64]) + Sync + '_ {
-    move |y, dst| dst.copy_from_slice(&x[y * cols..(y + 1) * cols])
-}
-
 /// One term `y·ln(y/m) − y + m` of the I-divergence (`m` clipped at 0).
 fn divergence_term(y: f64, m: f64) -> f64 {
     let m = m.max(0.0);
@@ -182,10 +177,6 @@ impl Deconvolver for RichardsonLucy {
         // per-row I-divergence of the current model, written by the row
         // pass that also forms the ratio y/(h⊛x) (one pass for both)
         let row_div: Vec<AtomicU64> = (0..rows).map(|_| AtomicU64::new(0)).collect();
-        let copy = |_: usize, o: &mut [f64], v: &[f64]| {
-            o.copy_from_slice(v);
-            (0.0, 0.0)
-        };
         if flux > 0.0 {
             let otf = &problem.otf;
             let fft = &mut problem.fft;
@@ -247,7 +238,7 @@ impl Deconvolver for RichardsonLucy {
                     &mut spec,
                     &mut hx,
                     |_, b, h| apply_otf(b, h, false),
-                    copy,
+                    copy_row,
                 );
                 if let Some(tol) = self.tolerance {
                     if total > 0.0 && change / total < tol {

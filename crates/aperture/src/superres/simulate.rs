@@ -265,18 +265,29 @@ pub fn simulate(design: &TomboDesign, scene: &Array2<f64>) -> Result<Capture> {
     let shifts = design.shifts();
     let optics = design.optics();
     let mut op = MultiFrameOperator::new(design.lowres, r, design.fill_factor, &shifts, &optics)?;
-    let mut frames = op.frames_of(&fine)?;
-    let (sigma, clean_std) = add_noise(&mut frames, design.snr_db, design.seed);
-    Ok(Capture {
+    let frames = op.frames_of(&fine)?;
+    Ok(noisy_capture(design, r, frames, shifts, optics))
+}
+
+/// The capture of clean `frames` with the design's noise added.
+fn noisy_capture(
+    design: &TomboDesign,
+    scale: usize,
+    mut frames: Vec<Array2<f64>>,
+    shifts: Vec<Shift>,
+    optics: Vec<Optics>,
+) -> Capture {
+    let (noise_sigma, clean_std) = add_noise(&mut frames, design.snr_db, design.seed);
+    Capture {
         frames,
         shifts,
-        scale: r,
+        scale,
         fill_factor: design.fill_factor,
         optics,
-        noise_sigma: sigma,
+        noise_sigma,
         clean_std,
         seed: design.seed,
-    })
+    }
 }
 
 /// Adds the design's noise to `frames`; returns `(σ, std of the clean frames)`.
@@ -405,17 +416,7 @@ pub fn simulate_with_depth(
             *f += &l;
         }
     }
-    let (sigma, clean_std) = add_noise(&mut frames, design.snr_db, design.seed);
-    Ok(Capture {
-        frames,
-        shifts,
-        scale: r,
-        fill_factor: design.fill_factor,
-        optics,
-        noise_sigma: sigma,
-        clean_std,
-        seed: design.seed,
-    })
+    Ok(noisy_capture(design, r, frames, shifts, optics))
 }
 
 /// Parallax shifts of sub-imagers with lens baselines `baselines_m`
