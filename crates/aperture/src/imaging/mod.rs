@@ -12,6 +12,7 @@
 //!   `(rows/2, cols/2)`, the centre of [`crate::grid::Grid::centred`] and of
 //!   [`crate::psf::Psf`].
 
+pub mod depth;
 pub mod fft_plan;
 pub mod formation;
 pub mod slanted_edge;

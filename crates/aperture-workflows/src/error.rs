@@ -1,0 +1,41 @@
+//! Errors of the workflows: a core error passed through, or a spec that the
+//! workflow refuses, naming the field, the value and the fix.
+
+use thiserror::Error;
+
+/// An error of a workflow.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum WorkflowError {
+    /// An error of the core library (bad input, undersampling, memory).
+    #[error(transparent)]
+    Core(#[from] aperture::Error),
+    /// A spec field out of its accepted range.
+    #[error("invalid {field} = {value}: {fix}")]
+    InvalidSpec {
+        /// The field, as the user wrote it (a design key or a flag).
+        field: String,
+        /// The value found, formatted.
+        value: String,
+        /// The accepted range, or how to fix it.
+        fix: String,
+    },
+}
+
+impl WorkflowError {
+    /// Shorthand for [`WorkflowError::InvalidSpec`].
+    pub fn invalid(
+        field: impl Into<String>,
+        value: impl std::fmt::Display,
+        fix: impl Into<String>,
+    ) -> Self {
+        WorkflowError::InvalidSpec {
+            field: field.into(),
+            value: value.to_string(),
+            fix: fix.into(),
+        }
+    }
+}
+
+/// Result of a workflow.
+pub type WorkflowResult<T> = std::result::Result<T, WorkflowError>;
