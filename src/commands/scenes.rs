@@ -5,27 +5,13 @@
 use anyhow::{bail, Result};
 use aperture::superres::TomboDesign;
 use aperture_io::multiaperture::MultiapertureDesign;
-use ndarray::{s, Array2};
+use ndarray::Array2;
 
-/// The camera test image, embedded so the report runs anywhere.
-const CAMERA_PNG: &[u8] = include_bytes!("../../data/images/camera.png");
+pub use aperture::imaging::centre_crop;
 
 /// The embedded camera image (512², luminance in [0, 1]).
 pub fn embedded_camera() -> Result<Array2<f64>> {
-    Ok(aperture_io::images::read_gray_bytes(
-        CAMERA_PNG,
-        "embedded camera.png",
-    )?)
-}
-
-/// The centred `rows × cols` part of `a` (at most `a` itself) and its offset.
-pub fn centre_crop(a: &Array2<f64>, rows: usize, cols: usize) -> (Array2<f64>, (usize, usize)) {
-    let (rows, cols) = (rows.min(a.nrows()), cols.min(a.ncols()));
-    let (y0, x0) = ((a.nrows() - rows) / 2, (a.ncols() - cols) / 2);
-    (
-        a.slice(s![y0..y0 + rows, x0..x0 + cols]).to_owned(),
-        (y0, x0),
-    )
+    Ok(aperture_io::images::embedded_camera()?)
 }
 
 /// The reconstruction scale `r = 1/M` of a lenslet array.

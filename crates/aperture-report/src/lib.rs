@@ -6,6 +6,11 @@
 //! `fonts/`), so plots render on machines with no system fonts.
 #![deny(missing_docs)]
 
+pub mod error;
 pub mod html;
 pub mod image_map;
 pub mod plots;
+pub mod section;
+pub mod sections;
+
+pub use error::{ReportError, ReportResult};

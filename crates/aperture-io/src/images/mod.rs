@@ -250,3 +250,15 @@ pub fn read_gray_bytes(bytes: &[u8], name: &str) -> Result<Array2<f64>, IoError>
         .pop()
         .ok_or_else(|| decode::read_err(path, "no channel decoded"))
 }
+
+/// The camera test image (CC0, `data/images/LICENSES.md`), embedded so that
+/// the report and the default studies run anywhere.
+const CAMERA_PNG: &[u8] = include_bytes!("../../../../data/images/camera.png");
+
+/// The embedded camera image (512², luminance in [0, 1]).
+///
+/// # Errors
+/// As [`read_gray_bytes`] (not expected: the bytes are checked by a test).
+pub fn embedded_camera() -> Result<Array2<f64>, IoError> {
+    read_gray_bytes(CAMERA_PNG, "embedded camera.png")
+}

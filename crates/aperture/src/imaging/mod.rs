@@ -30,6 +30,19 @@ pub const CONVOLVE_LIMIT_GB: f64 = 4.0;
 use fft_plan::{check_array_fast, smooth_len, RealFft2, RowSpectra, WorkBuf};
 use formation::Edges;
 
+/// The centred `rows × cols` part of `a` (at most `a` itself) and the
+/// offset `(row, column)` of its first sample in `a`; an odd excess is split
+/// with the extra sample at the end.
+pub fn centre_crop(a: &Array2<f64>, rows: usize, cols: usize) -> (Array2<f64>, (usize, usize)) {
+    let (rows, cols) = (rows.min(a.nrows()), cols.min(a.ncols()));
+    let (y0, x0) = ((a.nrows() - rows) / 2, (a.ncols() - cols) / 2);
+    (
+        a.slice(ndarray::s![y0..y0 + rows, x0..x0 + cols])
+            .to_owned(),
+        (y0, x0),
+    )
+}
+
 /// Linear (zero-padded) 2D convolution of `image` with `kernel`, cut to the
 /// shape of `image`: `out[i][j] = Σ_{a,b} kernel[a][b]·image[i − a + kr/2][j − b + kc/2]`
 /// with `(kr, kc)` the kernel shape, i.e. the kernel's centre is index
