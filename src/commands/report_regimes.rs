@@ -67,6 +67,7 @@ fn png_of(a: &Array2<f64>) -> Result<Vec<u8>, String> {
         0.0,
         1.0,
     )
+    .map_err(String::from)
 }
 
 /// The section, the files it references and the console lines.

@@ -22,7 +22,7 @@ pub const FINE_SIDE: usize = 256;
 
 fn png(a: &Array2<f64>) -> Result<Vec<u8>, String> {
     let a = a.as_standard_layout();
-    gray_png(a.as_slice().unwrap_or(&[]), a.nrows(), a.ncols(), 0.0, 1.0)
+    gray_png(a.as_slice().unwrap_or(&[]), a.nrows(), a.ncols(), 0.0, 1.0).map_err(String::from)
 }
 
 fn run() -> Result<ExtraSection, String> {

@@ -1,6 +1,7 @@
 //! Colour-mapped images of 2D arrays (PSFs on a log scale), encoded as PNG,
 //! with the scale they were drawn on.
 
+use crate::error::{ReportError, ReportResult};
 use image::{ImageBuffer, Rgb};
 use plotters::style::colors::colormaps::ViridisRGB;
 
@@ -9,7 +10,7 @@ use plotters::style::colors::colormaps::ViridisRGB;
 ///
 /// # Errors
 /// The encoder's message.
-pub fn log_png(data: &[f64], rows: usize, cols: usize, decades: f64) -> Result<Vec<u8>, String> {
+pub fn log_png(data: &[f64], rows: usize, cols: usize, decades: f64) -> ReportResult<Vec<u8>> {
     let peak = data.iter().cloned().fold(0.0, f64::max);
     let img: ImageBuffer<Rgb<u8>, Vec<u8>> =
         ImageBuffer::from_fn(cols as u32, rows as u32, |x, y| {
@@ -24,7 +25,7 @@ pub fn log_png(data: &[f64], rows: usize, cols: usize, decades: f64) -> Result<V
         });
     let mut out = std::io::Cursor::new(Vec::new());
     img.write_to(&mut out, image::ImageFormat::Png)
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| png_error(&e))?;
     Ok(out.into_inner())
 }
 
@@ -32,14 +33,14 @@ pub fn log_png(data: &[f64], rows: usize, cols: usize, decades: f64) -> Result<V
 ///
 /// # Errors
 /// The encoder's message.
-pub fn colorbar_png(width: u32, height: u32) -> Result<Vec<u8>, String> {
+pub fn colorbar_png(width: u32, height: u32) -> ReportResult<Vec<u8>> {
     let img: ImageBuffer<Rgb<u8>, Vec<u8>> = ImageBuffer::from_fn(width, height, |x, _| {
         let c = ViridisRGB::get_color(x as f32 / (width.max(2) - 1) as f32);
         Rgb([c.0, c.1, c.2])
     });
     let mut out = std::io::Cursor::new(Vec::new());
     img.write_to(&mut out, image::ImageFormat::Png)
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| png_error(&e))?;
     Ok(out.into_inner())
 }
 
@@ -48,18 +49,15 @@ pub fn colorbar_png(width: u32, height: u32) -> Result<Vec<u8>, String> {
 ///
 /// # Errors
 /// The encoder's message, or `hi ≤ lo`.
-pub fn gray_png(
-    data: &[f64],
-    rows: usize,
-    cols: usize,
-    lo: f64,
-    hi: f64,
-) -> Result<Vec<u8>, String> {
+pub fn gray_png(data: &[f64], rows: usize, cols: usize, lo: f64, hi: f64) -> ReportResult<Vec<u8>> {
     if hi.is_nan() || lo.is_nan() || hi <= lo || data.len() != rows * cols {
-        return Err(format!(
-            "gray_png: range [{lo}, {hi}] or size {rows}×{cols} ≠ {} samples",
-            data.len()
-        ));
+        return Err(ReportError::Image {
+            what: format!("gray_png of {rows}×{cols}"),
+            reason: format!(
+                "range [{lo}, {hi}] is empty or the size differs from the {} samples given",
+                data.len()
+            ),
+        });
     }
     let img: ImageBuffer<image::Luma<u8>, Vec<u8>> =
         ImageBuffer::from_fn(cols as u32, rows as u32, |x, y| {
@@ -73,6 +71,13 @@ pub fn gray_png(
         });
     let mut out = std::io::Cursor::new(Vec::new());
     img.write_to(&mut out, image::ImageFormat::Png)
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| png_error(&e))?;
     Ok(out.into_inner())
+}
+
+fn png_error(e: &image::ImageError) -> ReportError {
+    ReportError::Image {
+        what: "PNG".into(),
+        reason: e.to_string(),
+    }
 }

@@ -1,6 +1,7 @@
 //! SVG line charts with labelled axes (units in the labels), legends, and an
 //! optional log-scaled y axis.
 
+use crate::error::{ReportError, ReportResult};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::sync::Once;
@@ -106,11 +107,14 @@ fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     chart: &Chart,
     log_x: bool,
-) -> Result<(), String>
+) -> ReportResult<()>
 where
     DB::ErrorType: 'static,
 {
-    let e = |err: DrawingAreaErrorKind<DB::ErrorType>| err.to_string();
+    let e = |err: DrawingAreaErrorKind<DB::ErrorType>| ReportError::Plot {
+        chart: chart.title.clone(),
+        reason: err.to_string(),
+    };
     root.fill(&WHITE).map_err(e)?;
     let (x0, x1, y0, y1) = if log_x {
         let positive = Chart {
@@ -213,7 +217,7 @@ where
 ///
 /// # Errors
 /// The drawing backend's message.
-pub fn line_chart_svg(chart: &Chart, width: u32, height: u32) -> Result<String, String> {
+pub fn line_chart_svg(chart: &Chart, width: u32, height: u32) -> ReportResult<String> {
     ensure_font();
     let mut svg = String::new();
     {
@@ -228,7 +232,7 @@ pub fn line_chart_svg(chart: &Chart, width: u32, height: u32) -> Result<String, 
 ///
 /// # Errors
 /// The drawing backend's message.
-pub fn line_chart_log_x_svg(chart: &Chart, width: u32, height: u32) -> Result<String, String> {
+pub fn line_chart_log_x_svg(chart: &Chart, width: u32, height: u32) -> ReportResult<String> {
     ensure_font();
     let mut svg = String::new();
     {

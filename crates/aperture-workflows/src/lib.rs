@@ -10,8 +10,11 @@
 //!
 //! Modules in data-flow order:
 //! - [`error`]: the one error type of the workflows, with data.
+//! - [`progress`]: how a long workflow reports its progress.
 #![deny(missing_docs)]
 
 pub mod error;
+pub mod progress;
 
 pub use error::{WorkflowError, WorkflowResult};
+pub use progress::{Progress, Silent};
