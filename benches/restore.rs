@@ -24,13 +24,13 @@
 //!   `fft_convolve_same` calls (one inverse FFT per layer), shown beside it.
 //! - FFT floors (`fft_floor_rfft2_{1024,1152,2048}`): one forward and one
 //!   inverse real 2D FFT of that size with the same planned transforms
-//!   (`aperture::imaging::fft_plan::Rfft2`), buffers made outside the loop.
+//!   (`aperture::fft::real2::Rfft2`), buffers made outside the loop.
 //!   `wiener_2048` does about one such pair plus the PSF's transform;
 //!   `rl50_1024` does 100 pairs of 1024²; `layers16_1024` does 16 forward
 //!   transforms of 1152² (the padded grid) plus one inverse, about 8.5 pairs,
 //!   plus the 16 PSF transforms.
 
-use aperture::imaging::fft_plan::Rfft2;
+use aperture::fft::real2::Rfft2;
 use aperture::imaging::formation::Edges;
 use aperture::imaging::{fft_convolve_same, ConvolutionSum};
 use aperture::psf::system_psf;

@@ -24,6 +24,13 @@ pub fn bessel_j(n: u32, x: f64) -> f64 {
     s / k as f64
 }
 
+/// Diameter of the Airy disc to its first dark ring, `2·(j₁,₁/π)·λN ≈
+/// 2.44·λN` (Born & Wolf §8.5.2), m, for wavelength `wavelength_m` and
+/// f-number `f_number` (N = F/D).
+pub fn airy_diameter_m(wavelength_m: f64, f_number: f64) -> f64 {
+    2.0 * J1_FIRST_ZERO / std::f64::consts::PI * wavelength_m * f_number
+}
+
 /// Normalised Airy pattern `[2J₁(v)/v]²` (1 at v = 0).
 pub fn airy_intensity(v: f64) -> f64 {
     if v.abs() < 1e-8 {

@@ -27,6 +27,32 @@
 //!   of the aberration-free PSF of the same pupil amplitude ([`psf`]).
 //! - **Precision**: f64 throughout.
 //!
+//! ## Map, in data-flow order
+//! Design → pupil → propagation → PSF/OTF → detector → imaging →
+//! restoration, and the studies built on them:
+//! - [`error`]: Error with data, ErrorKind by who is at fault
+//! - [`memory`]: memory estimates checked before allocating
+//! - [`grid`]: Grid: shape, spacing, centring, plane
+//! - [`field`]: a sampled array with its Grid
+//! - [`analytic`]: closed forms: Airy, diffraction-limited MTF, defocus Strehl
+//! - [`system`]: the validated optical system (spectrum, optics, pupil, sampling, detector)
+//! - [`pupil`]: amplitude shapes and phase terms, sampled; phase-sampling checks
+//! - [`fft`]: the one FFT home: shared planner, complex and real 2D passes
+//! - [`propagation`]: focus by FFT, MFT, Fresnel, Hankel
+//! - [`psf`]: PSF by FFT/MFT, polychromatic, Strehl, encircled energy
+//! - [`otf`]: OTF / MTF / PTF and slices
+//! - [`through_focus`]: PSF stack, Strehl and MTF against defocus
+//! - [`dof`]: thin-lens depth of field, W20 of an object distance
+//! - [`beams`]: Airy, Gaussian, Bessel beam cross sections and depths of focus
+//! - [`detector`]: pixel pitch, fill factor, pixel MTF
+//! - [`noise`]: shot noise, read noise, ADC (seeded)
+//! - [`imaging`]: scene (+ depth) → measurement; targets; slanted-edge MTF
+//! - [`restore`]: Wiener, Richardson–Lucy, TV; PSNR / SSIM
+//! - [`edof`]: EDOF pupils (cubic, log asphere) and the restored-quality study
+//! - [`multiaperture`]: TOMBO STF, aliasing-aware Wiener MSE
+//! - [`superres`]: TOMBO capture, registration, reconstruction
+//! - [`scaling`]: resolvable spots against lens scale (Lohmann)
+//!
 //! ## Example
 //! ```
 //! use aperture::{pupil::{Pupil, PhaseTerm}, system::System, psf::system_psf};
@@ -45,6 +71,7 @@ pub mod detector;
 pub mod dof;
 pub mod edof;
 pub mod error;
+pub mod fft;
 pub mod field;
 pub mod grid;
 pub mod imaging;

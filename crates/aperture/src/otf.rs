@@ -6,13 +6,12 @@
 //! axes are also given normalised to the incoherent cutoff `1/(λ_ref·N)`.
 //! Arrays are centred, DC at `[M/2, M/2]`.
 
+use crate::fft::complex2::{fft_rows, transpose_into};
 use crate::grid::{Grid, Plane};
-use crate::propagation::fft2::{fft_rows, transpose_into};
 use crate::propagation::FocusPlan;
 use crate::psf::Psf;
 use ndarray::Array2;
 use num_complex::Complex64;
-use rustfft::FftPlanner;
 
 /// A 2D MTF on a frequency grid.
 #[derive(Debug, Clone)]
@@ -86,7 +85,7 @@ pub fn otf_of_psf(psf: &Psf) -> Array2<Complex64> {
             Complex64::new(psf.data[[(i + half) % m, (j + half) % m]], 0.0)
         })
         .collect();
-    let fft = FftPlanner::new().plan_fft_forward(m);
+    let fft = crate::fft::plan(m, false);
     let mut b = vec![Complex64::default(); m * m];
     fft_rows(&mut a, m, &fft, true);
     transpose_into(&a, m, m, &mut b, m, 0, true);

@@ -13,7 +13,8 @@
 //!   [`crate::psf::Psf`].
 
 pub mod depth;
-pub mod fft_plan;
+/// The real 2D FFT pipelines, now in [`crate::fft::real2`].
+pub use crate::fft::real2 as fft_plan;
 pub mod formation;
 pub mod slanted_edge;
 pub mod targets;

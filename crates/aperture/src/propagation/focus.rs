@@ -11,12 +11,12 @@
 //! scratch buffers, one per thread.
 
 use crate::error::{Error, Result};
-use crate::propagation::fft2::{
+use crate::fft::complex2::{
     fft_rows, fill_packed_pairs, fill_transposed_modulated, map_rows, mirror_lower_rows,
     pack_row_pairs, transpose_into, transpose_map_mirror, transpose_unpack_pairs,
 };
 use num_complex::Complex64;
-use rustfft::{Fft, FftPlanner};
+use rustfft::Fft;
 use std::sync::Arc;
 
 /// FFT plans for focusing an `n×n` pupil into an `M×M` image.
@@ -61,7 +61,7 @@ impl FocusPlan {
                 "must be at least 1",
             ));
         }
-        let fft = FftPlanner::new().plan_fft_forward(m);
+        let fft = crate::fft::plan(m, false);
         Ok(FocusPlan { n, m, fft })
     }
 

@@ -8,11 +8,10 @@
 //! [`fresnel_tf_check`] reports.
 
 use crate::error::{Error, Result};
+use crate::fft::complex2::{fft_rows, transpose_into};
 use crate::field::Field;
 use crate::grid::Plane;
-use crate::propagation::fft2::{fft_rows, transpose_into};
 use num_complex::Complex64;
-use rustfft::FftPlanner;
 
 /// Checks the sampling condition `|z| ≤ n·dx²/λ` of the transfer-function method.
 ///
@@ -58,9 +57,8 @@ pub fn fresnel_propagate(
     crate::error::require_positive("wavelength_m", wavelength_m)?;
     fresnel_tf_check(g.rows, g.dx, wavelength_m, z_m)?;
     let n = g.rows;
-    let mut planner = FftPlanner::new();
-    let fwd = planner.plan_fft_forward(n);
-    let inv = planner.plan_fft_inverse(n);
+    let fwd = crate::fft::plan(n, false);
+    let inv = crate::fft::plan(n, true);
     let mut a: Vec<Complex64> = field.data.iter().copied().collect();
     let mut b = vec![Complex64::default(); n * n];
     fft_rows(&mut a, n, &fwd, true);

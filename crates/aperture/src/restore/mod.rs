@@ -68,8 +68,8 @@ pub use tv::TotalVariation;
 pub use wiener::{NoiseLevel, PowerLaw, PreparedWiener, RadialSpectrum, SignalPrior, Wiener};
 
 use crate::error::{Error, Result};
-pub(crate) use crate::imaging::fft_plan::Rfft2 as Fft2;
-use crate::imaging::fft_plan::{RealFft2, RowSpectra, WorkBuf, TILE};
+pub(crate) use crate::fft::real2::Rfft2 as Fft2;
+use crate::fft::real2::{RealFft2, RowSpectra, WorkBuf, TILE};
 use ndarray::Array2;
 use num_complex::Complex64;
 use rayon::prelude::*;
@@ -139,8 +139,8 @@ pub enum Boundary {
 }
 
 pub(crate) use crate::error::check_array;
-pub(crate) use crate::imaging::fft_plan::check_array_fast;
-pub(crate) use crate::imaging::fft_plan::copy_row;
+pub(crate) use crate::fft::real2::check_array_fast;
+pub(crate) use crate::fft::real2::copy_row;
 
 impl Fft2 {
     /// Frequencies `(fx, fy)` in cycles per pixel of spectrum index `(kx, ky)`.

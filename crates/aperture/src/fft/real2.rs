@@ -24,9 +24,10 @@
 //!   keeps at most [`POOL_LIMIT_BYTES`] (buffers of at least
 //!   [`POOL_MIN_BYTES`]); [`release_buffers`] empties it.
 
+pub(crate) use super::plan;
 use num_complex::Complex64;
 use rayon::prelude::*;
-use rustfft::{Fft, FftPlanner};
+use rustfft::Fft;
 use std::sync::{Arc, Mutex, OnceLock};
 
 /// Columns of the half spectrum handled together by one task.
@@ -34,21 +35,6 @@ pub(crate) const TILE: usize = 16;
 
 /// Row pairs per task of the inverse row pass.
 const PAIRS_PER_TASK: usize = 8;
-
-/// A planned FFT of length `len` from the process-wide planner (which
-/// caches its plans).
-pub(crate) fn plan(len: usize, inverse: bool) -> Arc<dyn Fft<f64>> {
-    static PLANNER: OnceLock<Mutex<FftPlanner<f64>>> = OnceLock::new();
-    let mut planner = PLANNER
-        .get_or_init(|| Mutex::new(FftPlanner::new()))
-        .lock()
-        .unwrap_or_else(|e| e.into_inner());
-    if inverse {
-        planner.plan_fft_inverse(len)
-    } else {
-        planner.plan_fft_forward(len)
-    }
-}
 
 /// The plain row emitter of an inverse row pass (`RealFft2::rows_inverse_with`):
 /// copies the values, no sums.
