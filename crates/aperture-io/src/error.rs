@@ -1,8 +1,17 @@
 //! Errors of file input and output.
+//!
+//! A design file is checked as a whole: every problem becomes a
+//! [`Diagnostic`] (key, line, what kind of problem with its data, and the
+//! sentence a person reads), and [`IoError::Design`] lists them all. The
+//! text of a diagnostic is `line L: key: message`, so that a caller outside
+//! Rust (a Python binding raising `ValueError`) can show the same words while
+//! matching on [`DiagnosticKind`].
 
 use thiserror::Error;
 
-/// A problem found in a design file: the key, its line, what is wrong and the fix.
+/// A problem found by a section checker, as plain text: the key, its line
+/// and the sentence (what is wrong and the fix). Converted into a
+/// [`Diagnostic`] of kind [`DiagnosticKind::Invalid`] when collected.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Problem {
     /// Dotted key, e.g. `optics.f_number`.
@@ -15,10 +24,174 @@ pub struct Problem {
 
 impl std::fmt::Display for Problem {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self.line {
-            Some(l) => write!(f, "line {l}: {}: {}", self.key, self.message),
-            None => write!(f, "{}: {}", self.key, self.message),
+        write_located(f, self.line, &self.key, &self.message)
+    }
+}
+
+fn write_located(
+    f: &mut std::fmt::Formatter<'_>,
+    line: Option<usize>,
+    key: &str,
+    message: &str,
+) -> std::fmt::Result {
+    match line {
+        Some(l) => write!(f, "line {l}: {key}: {message}"),
+        None => write!(f, "{key}: {message}"),
+    }
+}
+
+/// What kind of problem a [`Diagnostic`] reports, with its data.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum DiagnosticKind {
+    /// The file is not TOML (or not the expected shape at all).
+    Syntax,
+    /// A key its section does not have.
+    UnknownKey {
+        /// The key as written (last segment).
+        name: String,
+        /// The closest key of the section, when one is close
+        /// (edit distance ≤ 2, or one is a prefix of the other).
+        suggestion: Option<String>,
+        /// Every key the section accepts.
+        known: Vec<String>,
+    },
+    /// A value of the wrong TOML type (string for a number, …).
+    WrongType {
+        /// What was found and what was expected, in the parser's words.
+        reason: String,
+    },
+    /// A required key or section is absent.
+    Missing {
+        /// What to add.
+        fix: String,
+    },
+    /// A number outside its accepted range.
+    OutOfRange {
+        /// The value as written.
+        value: String,
+        /// The accepted range, in words or as an interval.
+        accepted: String,
+    },
+    /// A value of the right type that is not accepted (an unknown name, an
+    /// unreadable file, two keys that exclude each other); the message says why.
+    Invalid,
+}
+
+/// One problem of a design file: where, what kind (with its data) and the
+/// sentence shown to the user.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Diagnostic {
+    /// Dotted key, e.g. `optics.f_number` or `pupil.phase[0].kind`.
+    pub key: String,
+    /// 1-based line in the design file, when known.
+    pub line: Option<usize>,
+    /// The kind of problem and its data.
+    pub kind: DiagnosticKind,
+    /// What is wrong and the fix (the text after `key: `).
+    pub message: String,
+}
+
+impl Diagnostic {
+    /// A diagnostic of `kind` with its sentence.
+    pub fn new(
+        key: impl Into<String>,
+        line: Option<usize>,
+        kind: DiagnosticKind,
+        message: impl Into<String>,
+    ) -> Self {
+        Diagnostic {
+            key: key.into(),
+            line,
+            kind,
+            message: message.into(),
         }
+    }
+
+    /// An unknown key `section.name`, with the closest known key suggested.
+    pub fn unknown_key(section: &str, name: &str, line: usize, known: &[&str]) -> Self {
+        let suggestion = crate::schema::suggest(name, known).map(str::to_string);
+        let place = if section.is_empty() {
+            "at the top level".to_string()
+        } else {
+            format!("in [{section}]")
+        };
+        let message = match &suggestion {
+            Some(s) => format!("unknown key `{name}` {place}; did you mean `{s}`?"),
+            None => format!(
+                "unknown key `{name}` {place}; the accepted keys are {}",
+                known.join(", ")
+            ),
+        };
+        let key = if section.is_empty() {
+            name.to_string()
+        } else {
+            format!("{section}.{name}")
+        };
+        Diagnostic::new(
+            key,
+            Some(line),
+            DiagnosticKind::UnknownKey {
+                name: name.into(),
+                suggestion,
+                known: known.iter().map(|k| k.to_string()).collect(),
+            },
+            message,
+        )
+    }
+
+    /// A number out of its range; `message` is the full sentence.
+    pub fn out_of_range(
+        key: impl Into<String>,
+        line: Option<usize>,
+        value: impl std::fmt::Display,
+        accepted: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
+        Diagnostic::new(
+            key,
+            line,
+            DiagnosticKind::OutOfRange {
+                value: value.to_string(),
+                accepted: accepted.into(),
+            },
+            message,
+        )
+    }
+
+    /// A required key that is absent; `fix` says what to add.
+    pub fn missing(key: impl Into<String>, line: Option<usize>, fix: impl Into<String>) -> Self {
+        let fix = fix.into();
+        Diagnostic::new(key, line, DiagnosticKind::Missing { fix: fix.clone() }, fix)
+    }
+
+    /// A value that is not accepted; `message` says why and the fix.
+    pub fn invalid(
+        key: impl Into<String>,
+        line: Option<usize>,
+        message: impl Into<String>,
+    ) -> Self {
+        Diagnostic::new(key, line, DiagnosticKind::Invalid, message)
+    }
+
+    /// The suggested key of an [`DiagnosticKind::UnknownKey`], if any.
+    pub fn suggestion(&self) -> Option<&str> {
+        match &self.kind {
+            DiagnosticKind::UnknownKey { suggestion, .. } => suggestion.as_deref(),
+            _ => None,
+        }
+    }
+}
+
+impl From<Problem> for Diagnostic {
+    fn from(p: Problem) -> Self {
+        Diagnostic::invalid(p.key, p.line, p.message)
+    }
+}
+
+impl std::fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write_located(f, self.line, &self.key, &self.message)
     }
 }
 
@@ -31,8 +204,8 @@ pub enum IoError {
     Design {
         /// The design file.
         path: String,
-        /// Every problem found.
-        problems: Vec<Problem>,
+        /// Every problem found, in the order of the file's lines.
+        problems: Vec<Diagnostic>,
     },
     /// A file could not be read or decoded.
     #[error("cannot read {path}: {reason}")]

@@ -1,7 +1,8 @@
 //! # aperture-io
 //!
-//! Everything that touches files: the design-file schema (TOML, with line
-//! numbers in every error), images (PNG 8/16-bit, TIFF 8/16-bit and 32-bit
+//! Everything that touches files: the design-file schema (TOML; every
+//! problem of a file reported at once, each with its line, unknown keys with
+//! the closest known key), images (PNG 8/16-bit, TIFF 8/16-bit and 32-bit
 //! float, `.npy`; colour as luminance or per channel), arrays (`.npy`) and
 //! atomic writes (temporary file in the target folder, then rename).
 #![deny(missing_docs)]
@@ -13,5 +14,6 @@ pub mod edof;
 pub mod error;
 pub mod images;
 pub mod multiaperture;
+mod schema;
 
-pub use error::IoError;
+pub use error::{Diagnostic, DiagnosticKind, IoError};
