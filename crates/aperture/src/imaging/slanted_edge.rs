@@ -271,6 +271,28 @@ fn fill_empty(values: &mut [f64], counts: &[usize]) {
 /// - the edge comes within [`MIN_EDGE_MARGIN_PX`] of the region's side, or the
 ///   region has too few rows for the edge to move by one pixel along it.
 pub fn slanted_edge_mtf(image: &Array2<f64>, options: &SfrOptions) -> Result<SfrResult> {
+    check_region(image, options)?;
+    let (orientation, sign, a) = orient(image)?;
+    let edge = locate_edge(&a, sign, orientation)?;
+    let (r0, rows_used) = whole_pixel_rows(&a, &edge)?;
+    let (esf, h) = binned_esf(&a, &edge, r0, rows_used, options.oversampling);
+    let lsf = windowed_lsf(&esf, sign)?;
+    let (freq, mtf) = corrected_mtf(&lsf, h, options)?;
+    Ok(SfrResult {
+        freq_cyc_per_px: freq,
+        mtf,
+        edge_angle_deg: edge.angle_deg,
+        orientation,
+        esf,
+        lsf,
+        bin_width_px: h,
+        rows_used,
+    })
+}
+
+/// The options and the region: oversampling in 2..=8, at least
+/// [`MIN_REGION_PX`] on a side, every pixel finite.
+fn check_region(image: &Array2<f64>, options: &SfrOptions) -> Result<()> {
     if !(2..=8).contains(&options.oversampling) {
         return Err(Error::invalid(
             "oversampling",
@@ -292,14 +314,20 @@ pub fn slanted_edge_mtf(image: &Array2<f64>, options: &SfrOptions) -> Result<Sfr
     if let Some(v) = image.iter().find(|v| !v.is_finite()) {
         return Err(Error::invalid("image", v, "every pixel must be finite"));
     }
+    Ok(())
+}
+
+/// Step 1: orientation and polarity. Returns the orientation, the sign of
+/// the edge (+1 dark to bright) and the region with the edge near-vertical
+/// (transposed for a near-horizontal edge).
+fn orient(image: &Array2<f64>) -> Result<(EdgeOrientation, f64, Array2<f64>)> {
+    let (rows, cols) = image.dim();
     let (lo, hi) = image
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
             (l.min(v), h.max(v))
         });
     let range = hi - lo;
-
-    // 1. orientation and polarity
     let lr = image
         .rows()
         .into_iter()
@@ -330,13 +358,28 @@ pub fn slanted_edge_mtf(image: &Array2<f64>, options: &SfrOptions) -> Result<Sfr
         EdgeOrientation::Vertical => image.to_owned(),
         EdgeOrientation::Horizontal => image.t().to_owned(),
     };
-    let (rows, cols) = a.dim();
-    let sign = contrast.signum();
+    Ok((orientation, contrast.signum(), a))
+}
 
-    // 2. edge location, two passes
-    let first = edge_positions(&a, sign, None)?;
+/// The fitted edge `x = x0 + b·row` of the near-vertical region.
+struct Edge {
+    x0: f64,
+    b: f64,
+    angle_deg: f64,
+}
+
+impl Edge {
+    /// Column of the edge in row `i`.
+    fn at(&self, i: usize) -> f64 {
+        self.x0 + self.b * i as f64
+    }
+}
+
+/// Step 2: edge location in two passes, and the angle check.
+fn locate_edge(a: &Array2<f64>, sign: f64, orientation: EdgeOrientation) -> Result<Edge> {
+    let first = edge_positions(a, sign, None)?;
     let line = fit_line(&first);
-    let second = edge_positions(&a, sign, Some(line))?;
+    let second = edge_positions(a, sign, Some(line))?;
     let (x0, b) = fit_line(&second);
     let angle_deg = b.atan().to_degrees();
     let axis = match orientation {
@@ -353,8 +396,15 @@ pub fn slanted_edge_mtf(image: &Array2<f64>, options: &SfrOptions) -> Result<Sfr
             ),
         ));
     }
+    Ok(Edge { x0, b, angle_deg })
+}
 
-    // 3. rows over which the edge moves by a whole number of pixels
+/// Step 3: the middle rows over which the edge moves by a whole number of
+/// pixels, as (first row, count); the edge must keep its margin from the
+/// sides over them.
+fn whole_pixel_rows(a: &Array2<f64>, edge: &Edge) -> Result<(usize, usize)> {
+    let (rows, cols) = a.dim();
+    let b = edge.b;
     let shift = rows as f64 * b.abs();
     let whole = shift.floor();
     if whole < 1.0 {
@@ -364,16 +414,15 @@ pub fn slanted_edge_mtf(image: &Array2<f64>, options: &SfrOptions) -> Result<Sfr
             format!(
                 "the edge moves by only {shift:.2} pixel over the region; at \
                  {:.2}° at least {} rows along the edge are needed",
-                angle_deg.abs(),
+                edge.angle_deg.abs(),
                 (1.0 / b.abs()).ceil() as usize
             ),
         ));
     }
     let rows_used = ((whole / b.abs()).round() as usize).clamp(1, rows);
     let r0 = (rows - rows_used) / 2;
-    let edge_at = |i: usize| x0 + b * i as f64;
     for i in [r0, r0 + rows_used - 1] {
-        let x = edge_at(i);
+        let x = edge.at(i);
         if x < MIN_EDGE_MARGIN_PX || x > cols as f64 - 1.0 - MIN_EDGE_MARGIN_PX {
             return Err(Error::invalid(
                 "image",
@@ -385,12 +434,24 @@ pub fn slanted_edge_mtf(image: &Array2<f64>, options: &SfrOptions) -> Result<Sfr
             ));
         }
     }
+    Ok((r0, rows_used))
+}
 
-    // 4. edge-spread function: bins of 1/oversampling pixel along the row,
-    // h = cos θ/oversampling along the normal (same sub-pixel phases in every bin)
-    let h_row = 1.0 / options.oversampling as f64;
+/// Step 4: the edge-spread function in bins of 1/oversampling pixel along
+/// the row, `h = cos θ/oversampling` along the normal (the same sub-pixel
+/// phases in every bin); returns the bins and `h`.
+fn binned_esf(
+    a: &Array2<f64>,
+    edge: &Edge,
+    r0: usize,
+    rows_used: usize,
+    oversampling: usize,
+) -> (Vec<f64>, f64) {
+    let cols = a.ncols();
+    let b = edge.b;
+    let h_row = 1.0 / oversampling as f64;
     let h = h_row / (1.0 + b * b).sqrt();
-    let dist = |i: usize, j: usize| (j as f64 - edge_at(i)) / h_row;
+    let dist = |i: usize, j: usize| (j as f64 - edge.at(i)) / h_row;
     let (mut kmin, mut kmax) = (f64::INFINITY, f64::NEG_INFINITY);
     for i in [r0, r0 + rows_used - 1] {
         kmin = kmin.min(dist(i, 0).floor());
@@ -412,8 +473,13 @@ pub fn slanted_edge_mtf(image: &Array2<f64>, options: &SfrOptions) -> Result<Sfr
         }
     }
     fill_empty(&mut esf, &counts);
+    (esf, h)
+}
 
-    // 5. line-spread function, Hamming window about its centroid
+/// Step 5: the line-spread function (central difference of the ESF, made
+/// positive by `sign`) under a Hamming window about its centroid.
+fn windowed_lsf(esf: &[f64], sign: f64) -> Result<Vec<f64>> {
+    let nbins = esf.len();
     let mut lsf = vec![0.0; nbins];
     for k in 1..nbins - 1 {
         lsf[k] = 0.5 * sign * (esf[k + 1] - esf[k - 1]);
@@ -431,8 +497,14 @@ pub fn slanted_edge_mtf(image: &Array2<f64>, options: &SfrOptions) -> Result<Sfr
     for (k, v) in lsf.iter_mut().enumerate() {
         *v *= hamming(k as f64, c, half);
     }
+    Ok(lsf)
+}
 
-    // 6. MTF
+/// Step 6: `|DFT|` of the LSF over its zero-frequency value, divided by the
+/// central difference's `sinc(2fh)` (and the bins' `sinc(fh)` when asked),
+/// the correction capped at [`MAX_CORRECTION`]; returns (frequencies, MTF).
+fn corrected_mtf(lsf: &[f64], h: f64, options: &SfrOptions) -> Result<(Vec<f64>, Vec<f64>)> {
+    let nbins = lsf.len();
     let mut spec: Vec<Complex64> = lsf.iter().map(|&v| Complex64::new(v, 0.0)).collect();
     FftPlanner::new().plan_fft_forward(nbins).process(&mut spec);
     let dc = spec[0].norm();
@@ -458,17 +530,7 @@ pub fn slanted_edge_mtf(image: &Array2<f64>, options: &SfrOptions) -> Result<Sfr
             s.norm() / dc * correction
         })
         .collect();
-
-    Ok(SfrResult {
-        freq_cyc_per_px: freq,
-        mtf,
-        edge_angle_deg: angle_deg,
-        orientation,
-        esf,
-        lsf,
-        bin_width_px: h,
-        rows_used,
-    })
+    Ok((freq, mtf))
 }
 
 #[cfg(test)]

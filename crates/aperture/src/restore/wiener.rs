@@ -521,41 +521,22 @@ impl Wiener {
             NoiseLevel::Model(_) => self.noise.variance(measured.mean().unwrap_or(0.0)),
             NoiseLevel::Variance(v) => v,
         };
-        // signal density at radial frequency f; None for the flat filter
         let fitted = match &self.prior {
             SignalPrior::FitPowerLaw => Some(fit_from_measured(&mut problem, noise_var)?),
             _ => None,
         };
-        let rows_of_grid = problem.fft.rows();
-        let signal = |kx: usize, ky: usize, f: &dyn Fn() -> f64| -> f64 {
-            match (signal_grid, &fitted) {
-                (Some(g), None) => g[kx * rows_of_grid + ky],
-                _ => self.signal_at(fitted.as_ref(), f()),
-            }
-        };
-        let flat_k = match self.prior {
-            SignalPrior::FlatK(k) => Some(k),
-            _ => None,
-        };
-
         let (rows, cols) = (problem.fft.rows(), problem.fft.cols());
-        // multiplicity of column kx in the full spectrum and frequencies,
-        // as Fft2::weight and Fft2::freq (the plan is borrowed by the pass)
-        let weight = |kx: usize| {
-            if kx == 0 || (cols.is_multiple_of(2) && kx == cols / 2) {
-                1.0
-            } else {
-                2.0
-            }
-        };
-        let radial = |kx: usize, ky: usize| {
-            let fy = if 2 * ky <= rows {
-                ky as f64
-            } else {
-                ky as f64 - rows as f64
-            } / rows as f64;
-            let fx = kx as f64 / cols as f64;
-            (fx * fx + fy * fy).sqrt()
+        let gains = Gains {
+            wiener: self,
+            noise_var,
+            fitted,
+            signal_grid,
+            flat_k: match self.prior {
+                SignalPrior::FlatK(k) => Some(k),
+                _ => None,
+            },
+            rows,
+            cols,
         };
         let mut spec = problem.fft.work_spectrum();
         let data = std::mem::take(&mut problem.data);
@@ -572,51 +553,7 @@ impl Wiener {
             &problem.otf,
             &mut spec,
             &mut out,
-            |k0, block, hblock| {
-                let (mut num, mut den) = (0.0, 0.0);
-                for (dk, (col, hcol)) in block.chunks_mut(rows).zip(hblock.chunks(rows)).enumerate()
-                {
-                    let kx = k0 + dk;
-                    let w = weight(kx);
-                    for (ky, (y, h)) in col.iter_mut().zip(hcol).enumerate() {
-                        let h2 = h.norm_sqr();
-                        let y2 = y.norm_sqr();
-                        // gain W and the residual factor |1 − H·W| (so that
-                        // |H·X − Y|² = miss²·|Y|²): for W = H*/(|H|² + R) it is
-                        // R/(|H|² + R), with one division per sample
-                        let (gain, miss) = if kx == 0 && ky == 0 {
-                            if h2 > 0.0 {
-                                (h.inv(), 0.0)
-                            } else {
-                                (Complex64::default(), 1.0)
-                            }
-                        } else {
-                            let reg = match flat_k {
-                                Some(k) => k,
-                                None => {
-                                    let s = signal(kx, ky, &|| radial(kx, ky));
-                                    if s > 0.0 {
-                                        noise_var / s
-                                    } else {
-                                        f64::INFINITY
-                                    }
-                                }
-                            };
-                            let denom = h2 + reg;
-                            if denom > 1e-300 && denom.is_finite() {
-                                let inv = 1.0 / denom;
-                                (h.conj() * inv, reg * inv)
-                            } else {
-                                (Complex64::default(), 1.0)
-                            }
-                        };
-                        *y *= gain;
-                        num += w * miss * miss * y2;
-                        den += w * y2;
-                    }
-                }
-                (num, den)
-            },
+            |k0, block, hblock| gains.apply(k0, block, hblock),
         );
         problem.data = data;
         if !finite {
@@ -638,6 +575,110 @@ impl Wiener {
                 objective_at: Vec::new(),
             },
         ))
+    }
+}
+
+/// The Wiener gain `W = H*/(|H|² + R)` on the half spectrum of one
+/// problem, with the regularisation `R = σ²/S(f)` (noise variance over the
+/// signal density at the sample's radial frequency) or the flat `K`.
+struct Gains<'a> {
+    wiener: &'a Wiener,
+    noise_var: f64,
+    /// The power law fitted to this measurement, for [`SignalPrior::FitPowerLaw`].
+    fitted: Option<PowerLaw>,
+    /// The prior on the spectrum grid (`kx·rows + ky`), when prepared.
+    signal_grid: Option<&'a [f64]>,
+    flat_k: Option<f64>,
+    rows: usize,
+    cols: usize,
+}
+
+impl Gains<'_> {
+    /// Multiplicity of column `kx` in the full spectrum, as `Fft2::weight`
+    /// (the plan is borrowed by the pass).
+    #[inline]
+    fn weight(&self, kx: usize) -> f64 {
+        if kx == 0 || (self.cols.is_multiple_of(2) && kx == self.cols / 2) {
+            1.0
+        } else {
+            2.0
+        }
+    }
+
+    /// Radial frequency (cycles per pixel) of sample `(kx, ky)`, as `Fft2::freq`.
+    #[inline]
+    fn radial(&self, kx: usize, ky: usize) -> f64 {
+        let rows = self.rows;
+        let fy = if 2 * ky <= rows {
+            ky as f64
+        } else {
+            ky as f64 - rows as f64
+        } / rows as f64;
+        let fx = kx as f64 / self.cols as f64;
+        (fx * fx + fy * fy).sqrt()
+    }
+
+    /// The regularisation `R` at sample `(kx, ky)`: the flat `K`, or
+    /// `σ²/S(f)` (infinite where the signal density is 0).
+    #[inline]
+    fn regularisation(&self, kx: usize, ky: usize) -> f64 {
+        if let Some(k) = self.flat_k {
+            return k;
+        }
+        let s = match (self.signal_grid, &self.fitted) {
+            (Some(g), None) => g[kx * self.rows + ky],
+            _ => self
+                .wiener
+                .signal_at(self.fitted.as_ref(), self.radial(kx, ky)),
+        };
+        if s > 0.0 {
+            self.noise_var / s
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Gain `W` and residual factor `|1 − H·W|` at one sample (so that
+    /// `|H·X − Y|² = miss²·|Y|²`): for `W = H*/(|H|² + R)` it is
+    /// `R/(|H|² + R)`, with one division per sample; at zero frequency the
+    /// mean is restored exactly.
+    #[inline]
+    fn gain(&self, h: Complex64, kx: usize, ky: usize) -> (Complex64, f64) {
+        let h2 = h.norm_sqr();
+        if kx == 0 && ky == 0 {
+            return if h2 > 0.0 {
+                (h.inv(), 0.0)
+            } else {
+                (Complex64::default(), 1.0)
+            };
+        }
+        let reg = self.regularisation(kx, ky);
+        let denom = h2 + reg;
+        if denom > 1e-300 && denom.is_finite() {
+            let inv = 1.0 / denom;
+            (h.conj() * inv, reg * inv)
+        } else {
+            (Complex64::default(), 1.0)
+        }
+    }
+
+    /// `Y ← W·Y` over a block of spectrum columns starting at `k0`, and the
+    /// block's residual sums `(Σ w·miss²·|Y|², Σ w·|Y|²)`.
+    fn apply(&self, k0: usize, block: &mut [Complex64], hblock: &[Complex64]) -> (f64, f64) {
+        let rows = self.rows;
+        let (mut num, mut den) = (0.0, 0.0);
+        for (dk, (col, hcol)) in block.chunks_mut(rows).zip(hblock.chunks(rows)).enumerate() {
+            let kx = k0 + dk;
+            let w = self.weight(kx);
+            for (ky, (y, h)) in col.iter_mut().zip(hcol).enumerate() {
+                let y2 = y.norm_sqr();
+                let (gain, miss) = self.gain(*h, kx, ky);
+                *y *= gain;
+                num += w * miss * miss * y2;
+                den += w * y2;
+            }
+        }
+        (num, den)
     }
 }
 
