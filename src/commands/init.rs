@@ -60,8 +60,10 @@ pub fn run(a: &InitArgs) -> Result<()> {
     }
     let text = TEMPLATE.replace("NAME", &a.name);
     // the template must always be a valid design
-    aperture_io::design::parse(&text, std::path::Path::new("."), &a.name)
-        .map_err(|p| anyhow::anyhow!("internal: the template is invalid: {p:?}"))?;
+    aperture_io::design::parse(&text, std::path::Path::new("."), &a.name).map_err(|problems| {
+        let list: Vec<String> = problems.iter().map(|p| format!("  {p}")).collect();
+        anyhow::anyhow!("internal: the template is invalid:\n{}", list.join("\n"))
+    })?;
     crate::output::write_text(&path, &text)?;
     crate::say!(
         "wrote {} (check it with: aperture validate {})",

@@ -18,7 +18,8 @@ use std::f64::consts::PI;
 const ALPHA: f64 = 90.0;
 const US: [f64; 4] = [0.25, 0.5, 1.0, 1.5];
 const PSIS: [f64; 3] = [0.0, 15.0, 30.0];
-/// The issue's exact in-focus MTF at α = 90 rad and the four `US`.
+/// The exact in-focus MTF (quadrature of the 1D cubic-phase OTF, Brady
+/// eqs. 10.14–10.15) at α = 90 rad and the four `US`.
 const IN_FOCUS: [f64; 4] = [0.1130, 0.0752, 0.0515, 0.0413];
 
 fn mtf(alpha: f64, psi: f64, u: f64) -> f64 {
@@ -62,7 +63,7 @@ fn in_focus_values_match_the_issue() {
         let h = mtf(ALPHA, 0.0, *u);
         eprintln!("ψ = 0, u = {u}: |H| = {h:.6} (issue {want})");
         assert!((h / want - 1.0).abs() < 0.02, "u={u}: {h} vs {want}");
-        // and it rounds to the issue's four decimals
+        // and it rounds to the reference's four decimals
         assert!((h - want).abs() < 5e-5, "u={u}: {h} vs {want}");
     }
 }
@@ -104,7 +105,7 @@ fn cubic_mtf_stays_within_20_percent_through_misfocus() {
         worst.1,
         worst.2
     );
-    // the issue: largest change +18 % at u = 1.5, ψ = 30
+    // exact quadrature: largest change +18 % at u = 1.5, ψ = 30
     assert_eq!((worst.1, worst.2), (30.0, 1.5));
     assert!((worst.0 - 0.18).abs() < 0.01, "{}", worst.0);
 }

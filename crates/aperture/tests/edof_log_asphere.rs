@@ -1,5 +1,6 @@
-//! Issue 3 §2: a log asphere designed for an object range keeps the on-axis
-//! intensity far steadier over that range than the clear lens does.
+//! The logarithmic asphere (Brady §10.2, eq. 10.10): a log asphere designed
+//! for an object range keeps the on-axis intensity far steadier over that
+//! range than the clear lens does.
 
 use aperture::dof::w20_waves;
 use aperture::edof::log_asphere_for_range;

@@ -1,5 +1,5 @@
-//! Multiaperture analysis against the acceptance numbers of the project's
-//! issue (Brady §10.4, eqs. 10.47–10.48, Figs. 10.29–10.31): 1D model,
+//! Multiaperture analysis against the numbers of Brady §10.4 (eqs.
+//! 10.47–10.48, Figs. 10.29–10.31) from an independent numpy model: 1D model,
 //! diffraction-limited circular MTF, square pixels of pitch 4 λN with fill
 //! factor 1, flat spectra, `c = K·M² = 1`. Each stated number is checked to
 //! within 10 %.

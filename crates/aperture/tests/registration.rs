@@ -1,6 +1,7 @@
-//! Registration (issue 4 §3, §4): sign convention, exactness on integer and
-//! grid-aligned shifts, accuracy on textured natural-image crops at 40 dB,
-//! and the reporting of gross failures.
+//! Registration (centre of mass, Brady §10.4; phase correlation refined by an
+//! upsampled matrix DFT, Guizar-Sicairos et al., Opt. Lett. 33, 156 (2008)):
+//! sign convention, exactness on integer and grid-aligned shifts, accuracy on
+//! textured natural-image crops at 40 dB, and the reporting of gross failures.
 //!
 //! Run: `cargo test --release -p aperture --test registration -- --nocapture`
 //! (the accuracy tests print the measured 95th percentiles).

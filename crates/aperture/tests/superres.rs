@@ -1,5 +1,5 @@
-//! Issue 4 §2–§4: multiframe forward model, TOMBO simulation and
-//! superresolution reconstruction.
+//! The multiframe forward model (Brady eq. 10.46), the TOMBO simulation and
+//! the superresolution reconstruction (Brady §10.4).
 //!
 //! Test images are the repository's CC0 512² images (`data/images`), read
 //! as Rec. 709 luminance `0.2126·R + 0.7152·G + 0.0722·B` scaled to 0..1.

@@ -5,7 +5,7 @@
 //!
 //! This module owns the layered forward model of a three-dimensional scene
 //! seen by a lens focused at one distance (D. J. Brady, *Optical Imaging and
-//! Spectroscopy*, Wiley 2009, §10.2; the project's issue 3 §4). It does not
+//! Spectroscopy*, Wiley 2009, §10.2: defocus over the depth of a scene). It does not
 //! compute PSFs: the caller passes a closure `psf_for_w20` that returns the
 //! PSF for a defocus `W20` in waves (for example from
 //! [`crate::psf::system_psf`] or a [`crate::psf::PsfEngine`]).
