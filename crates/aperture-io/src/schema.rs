@@ -21,6 +21,27 @@ pub(crate) fn line_of(text: &str, at: usize) -> usize {
     text[..at.min(text.len())].matches('\n').count() + 1
 }
 
+/// The dotted key written on 1-based `line` (`section.key`), if the line
+/// holds one; the section alone on a header line.
+fn key_at_line(text: &str, line: usize) -> Option<String> {
+    let lines: Vec<&str> = text.lines().collect();
+    let here = lines.get(line.checked_sub(1)?)?.trim();
+    let section = lines[..line - 1]
+        .iter()
+        .rev()
+        .map(|l| l.trim())
+        .find(|l| l.starts_with('['))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    let key = here.split('=').next()?.trim();
+    if key.is_empty() || key.starts_with('[') || !here.contains('=') {
+        return section;
+    }
+    Some(match section {
+        Some(s) => format!("{s}.{key}"),
+        None => key.to_string(),
+    })
+}
+
 /// Optimal-string-alignment edit distance: insertions, deletions,
 /// substitutions and transpositions of neighbours each cost 1 (Damerau's
 /// restricted form), over `char`s.
@@ -134,8 +155,11 @@ impl<'t> Reader<'t> {
             )),
             Err(e) => {
                 let line = e.span().map(|s| line_of(text, s.start));
+                let key = line
+                    .and_then(|l| key_at_line(text, l))
+                    .unwrap_or_else(|| "(file)".into());
                 Err(vec![Diagnostic::new(
-                    "(file)",
+                    key,
                     line,
                     DiagnosticKind::Syntax,
                     e.message().trim().to_string() + hint,

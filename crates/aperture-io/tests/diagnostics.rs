@@ -93,6 +93,10 @@ fn a_syntax_error_is_one_problem_with_its_line() {
     assert_eq!(p.len(), 1);
     assert_eq!(p[0].line, Some(2));
     assert_eq!(p[0].kind, DiagnosticKind::Syntax);
+    // a duplicate key names the key
+    let p = design_problems("[optics]\nwavelength_nm = 550\nwavelength_nm = 600\n");
+    assert_eq!(p[0].key, "optics.wavelength_nm", "{p:?}");
+    assert_eq!(p[0].line, Some(3));
 }
 
 #[test]
