@@ -5,75 +5,10 @@
 use ndarray::{Array2, Array3, Axis};
 use serde_json::Value;
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
-/// What one run of the binary produced.
-struct Run {
-    code: Option<i32>,
-    stdout: String,
-    stderr: String,
-}
-
-impl Run {
-    /// Panics with both streams unless the exit code is `expected`.
-    fn expect_code(&self, expected: i32) -> &Self {
-        assert_eq!(
-            self.code,
-            Some(expected),
-            "expected exit code {expected}\n--- stdout\n{}\n--- stderr\n{}",
-            self.stdout,
-            self.stderr
-        );
-        self
-    }
-
-    /// Panics unless stderr contains every fragment.
-    fn stderr_has(&self, fragments: &[&str]) -> &Self {
-        for f in fragments {
-            assert!(
-                self.stderr.contains(f),
-                "stderr lacks {f:?}\n--- stderr\n{}",
-                self.stderr
-            );
-        }
-        self
-    }
-}
-
-/// Runs `aperture` with `args`, from inside `cwd`.
-fn aperture_in<S: AsRef<std::ffi::OsStr>>(cwd: &Path, args: &[S]) -> Run {
-    let out = Command::new(env!("CARGO_BIN_EXE_aperture"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("cannot start the aperture binary");
-    Run {
-        code: out.status.code(),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    }
-}
-
-fn tmp() -> tempfile::TempDir {
-    tempfile::tempdir().expect("cannot create a temp dir")
-}
-
-fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("examples")
-        .join(name)
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("non-UTF-8 temp path")
-}
-
-fn read_json(path: &Path) -> Value {
-    let text = std::fs::read_to_string(path)
-        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
-    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{} is not JSON: {e}", path.display()))
-}
+mod common;
+use common::{aperture_in, example, read_json, s, tmp};
 
 fn num(v: &Value, key: &str) -> f64 {
     v[key]

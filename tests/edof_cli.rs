@@ -4,35 +4,9 @@
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-struct Run {
-    code: Option<i32>,
-    stdout: String,
-    stderr: String,
-}
-
-fn aperture(cwd: &Path, args: &[&str]) -> Run {
-    let out = Command::new(env!("CARGO_BIN_EXE_aperture"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("cannot start the aperture binary");
-    Run {
-        code: out.status.code(),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    }
-}
-
-fn repo(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
-}
-
-fn read_json(p: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(p).expect("summary.json missing"))
-        .expect("summary.json is not JSON")
-}
+mod common;
+use common::{aperture_in as aperture, read_json, repo};
 
 /// `(design, distance_m, w20_waves, psnr_db, ssim)` rows of edof.csv.
 fn edof_rows(out: &Path) -> Vec<(String, f64, f64, f64, f64)> {

@@ -3,27 +3,9 @@
 
 use serde_json::Value;
 use std::path::Path;
-use std::process::Command;
 
-fn aperture(cwd: &Path, args: &[&str]) -> (Option<i32>, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_aperture"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("cannot start the aperture binary");
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn repo(rel: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join(rel)
-        .to_string_lossy()
-        .into_owned()
-}
+mod common;
+use common::{aperture_parts as aperture, repo_str as repo};
 
 #[test]
 fn lenslets_keep_a_near_object_sharp_by_the_eq_10_3_factor() {

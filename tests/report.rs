@@ -1,15 +1,17 @@
 //! The architect's report from the embedded default designs: the page, its
 //! figures, its side files and its JSON agree with each other.
 
+use std::ffi::OsStr;
 use std::path::Path;
 use std::process::Command;
 
+mod common;
+
 fn run_report(out: &Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_aperture"))
-        .args(["report", "--out"])
-        .arg(out)
-        .output()
-        .unwrap()
+    common::output(
+        None,
+        &[OsStr::new("report"), OsStr::new("--out"), out.as_os_str()],
+    )
 }
 
 /// Every `attr="…"` value in `html`.
