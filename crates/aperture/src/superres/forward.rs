@@ -99,6 +99,124 @@ struct Group {
     folded: Vec<Complex64>,
 }
 
+/// A fine half spectrum, `R·(C/2 + 1)` values.
+type HalfSpectrum = Vec<Complex64>;
+
+/// Checks the operator's inputs: a non-empty frame, a scale in range, a
+/// fill factor in (0, 1], finite shifts, one optics or one per frame.
+fn check_inputs(
+    lowres: (usize, usize),
+    scale: usize,
+    fill_factor: f64,
+    shifts: &[Shift],
+    optics: &[Optics],
+) -> Result<()> {
+    let (m, n) = lowres;
+    if m == 0 || n == 0 {
+        return Err(Error::invalid(
+            "lowres",
+            format!("{m}×{n}"),
+            "frames must have at least one row and one column",
+        ));
+    }
+    check_scale(scale)?;
+    if !(fill_factor > 0.0 && fill_factor <= 1.0) {
+        return Err(Error::invalid(
+            "fill_factor",
+            fill_factor,
+            "must be in (0, 1] (area fraction of the pixel that collects light)",
+        ));
+    }
+    if shifts.is_empty() {
+        return Err(Error::invalid("shifts", 0, "give at least one frame shift"));
+    }
+    for (k, s) in shifts.iter().enumerate() {
+        crate::error::require_finite(&format!("shifts[{k}].dx_px"), s.dx_px)?;
+        crate::error::require_finite(&format!("shifts[{k}].dy_px"), s.dy_px)?;
+    }
+    let k_frames = shifts.len();
+    if optics.len() != 1 && optics.len() != k_frames {
+        return Err(Error::invalid(
+            "optics",
+            format!("{} entries for {k_frames} frames", optics.len()),
+            "give one optics shared by all frames or one per frame",
+        ));
+    }
+    Ok(())
+}
+
+/// The distinct optical transfer functions of `optics` (one shared entry or
+/// one per frame) on the fine grid, and the index of each frame's OTF
+/// (`None`: no blur); equal optics are transformed once.
+fn distinct_otfs(
+    optics: &[Optics],
+    k_frames: usize,
+    scale: usize,
+    fine_fft: &mut Fft2,
+) -> Result<(Vec<HalfSpectrum>, Vec<Option<usize>>)> {
+    let mut distinct: Vec<&Optics> = Vec::new();
+    let mut otfs = Vec::new();
+    let mut otf_of = Vec::with_capacity(k_frames);
+    for k in 0..k_frames {
+        let o = if optics.len() == 1 {
+            &optics[0]
+        } else {
+            &optics[k]
+        };
+        if matches!(o, Optics::None) {
+            otf_of.push(None);
+            continue;
+        }
+        if let Some(i) = distinct.iter().position(|d| *d == o) {
+            otf_of.push(Some(i));
+            continue;
+        }
+        let field = if optics.len() == 1 {
+            "optics".to_string()
+        } else {
+            format!("optics[{k}]")
+        };
+        otfs.push(otf_of_optics(o, &field, scale, fine_fft)?);
+        distinct.push(o);
+        otf_of.push(Some(otfs.len() - 1));
+    }
+    Ok((otfs, otf_of))
+}
+
+/// Groups the frames by (optics, dy), so that frames sharing both share the
+/// y transfer factor and the y fold; returns the groups and each frame's group.
+fn group_frames(
+    shifts: &[Shift],
+    otf_of: &[Option<usize>],
+    rows: usize,
+    folded_len: usize,
+    scale: usize,
+    g: &[f64],
+) -> (Vec<Group>, Vec<usize>) {
+    let mut groups: Vec<Group> = Vec::new();
+    let mut group_of = Vec::with_capacity(shifts.len());
+    for (k, s) in shifts.iter().enumerate() {
+        let found = groups.iter().position(|gr| {
+            gr.otf == otf_of[k] && shifts[gr.members[0]].dy_px.to_bits() == s.dy_px.to_bits()
+        });
+        let gi = match found {
+            Some(i) => i,
+            None => {
+                groups.push(Group {
+                    otf: otf_of[k],
+                    ty: transfer_1d(rows, rows, scale as f64 * s.dy_px, g),
+                    members: Vec::new(),
+                    folded: vec![Complex64::default(); folded_len],
+                });
+                groups.len() - 1
+            }
+        };
+        groups[gi].members.push(k);
+        group_of.push(gi);
+    }
+    (groups, group_of)
+}
+
 /// Weights `g_q`, `q = 0..r`, of the fine pixels of one low-resolution pixel
 /// for an active width of `w = r·√ff` fine pixels centred in the pixel:
 /// the covered fraction of each fine pixel over `w`.
@@ -157,37 +275,9 @@ impl MultiFrameOperator {
         shifts: &[Shift],
         optics: &[Optics],
     ) -> Result<Self> {
+        check_inputs(lowres, scale, fill_factor, shifts, optics)?;
         let (m, n) = lowres;
-        if m == 0 || n == 0 {
-            return Err(Error::invalid(
-                "lowres",
-                format!("{m}×{n}"),
-                "frames must have at least one row and one column",
-            ));
-        }
-        check_scale(scale)?;
-        if !(fill_factor > 0.0 && fill_factor <= 1.0) {
-            return Err(Error::invalid(
-                "fill_factor",
-                fill_factor,
-                "must be in (0, 1] (area fraction of the pixel that collects light)",
-            ));
-        }
-        if shifts.is_empty() {
-            return Err(Error::invalid("shifts", 0, "give at least one frame shift"));
-        }
-        for (k, s) in shifts.iter().enumerate() {
-            crate::error::require_finite(&format!("shifts[{k}].dx_px"), s.dx_px)?;
-            crate::error::require_finite(&format!("shifts[{k}].dy_px"), s.dy_px)?;
-        }
         let k_frames = shifts.len();
-        if optics.len() != 1 && optics.len() != k_frames {
-            return Err(Error::invalid(
-                "optics",
-                format!("{} entries for {k_frames} frames", optics.len()),
-                "give one optics shared by all frames or one per frame",
-            ));
-        }
         let (rows, cols) = (scale * m, scale * n);
         let mut fine_fft = Fft2::new(rows, cols);
         let g = pixel_weights(scale, fill_factor);
@@ -196,55 +286,8 @@ impl MultiFrameOperator {
             .iter()
             .map(|s| transfer_1d(half, cols, scale as f64 * s.dx_px, &g))
             .collect();
-        // distinct optics only
-        let mut distinct: Vec<&Optics> = Vec::new();
-        let mut otfs = Vec::new();
-        let mut otf_of = Vec::with_capacity(k_frames);
-        for k in 0..k_frames {
-            let o = if optics.len() == 1 {
-                &optics[0]
-            } else {
-                &optics[k]
-            };
-            if matches!(o, Optics::None) {
-                otf_of.push(None);
-                continue;
-            }
-            if let Some(i) = distinct.iter().position(|d| *d == o) {
-                otf_of.push(Some(i));
-                continue;
-            }
-            let field = if optics.len() == 1 {
-                "optics".to_string()
-            } else {
-                format!("optics[{k}]")
-            };
-            otfs.push(otf_of_optics(o, &field, scale, &mut fine_fft)?);
-            distinct.push(o);
-            otf_of.push(Some(otfs.len() - 1));
-        }
-        // group the frames by (optics, dy)
-        let mut groups: Vec<Group> = Vec::new();
-        let mut group_of = Vec::with_capacity(k_frames);
-        for (k, s) in shifts.iter().enumerate() {
-            let found = groups.iter().position(|gr| {
-                gr.otf == otf_of[k] && shifts[gr.members[0]].dy_px.to_bits() == s.dy_px.to_bits()
-            });
-            let gi = match found {
-                Some(i) => i,
-                None => {
-                    groups.push(Group {
-                        otf: otf_of[k],
-                        ty: transfer_1d(rows, rows, scale as f64 * s.dy_px, &g),
-                        members: Vec::new(),
-                        folded: vec![Complex64::default(); half * m],
-                    });
-                    groups.len() - 1
-                }
-            };
-            groups[gi].members.push(k);
-            group_of.push(gi);
-        }
+        let (otfs, otf_of) = distinct_otfs(optics, k_frames, scale, &mut fine_fft)?;
+        let (groups, group_of) = group_frames(shifts, &otf_of, rows, half * m, scale, &g);
         let blurred = otfs
             .iter()
             .map(|_| fine_fft.spectrum().into_vec())
