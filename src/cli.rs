@@ -219,11 +219,11 @@ pub struct SimulateArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Frame files: tiff32 (float, exact) or png16.
-    #[arg(long, default_value = "tiff32", value_parser = ["tiff32", "png16"])]
-    pub format: String,
+    #[arg(long, value_enum, default_value_t = FrameFormat::Tiff32)]
+    pub format: FrameFormat,
     /// Colour images: luminance (Rec. 709), red, green or blue.
-    #[arg(long, default_value = "luminance", value_parser = ["luminance", "red", "green", "blue"])]
-    pub color: String,
+    #[arg(long, value_enum, default_value_t = crate::color::ChannelArg::Luminance)]
+    pub color: crate::color::ChannelArg,
     /// Depth map (.npy, 2D float, object distance in metres per scene pixel, the scene's shape): each lenslet sees the scene with its parallax −b·f/(z·Δ) (needs [camera] lens_pitch_mm).
     #[arg(long)]
     pub depth: Option<PathBuf>,
@@ -247,24 +247,24 @@ pub struct SuperresArgs {
     /// Frames (PNG or TIFF, 8/16-bit or float; colour → luminance), frame 0 the reference; or one folder holding frame*.png/.tiff.
     #[arg(required = true)]
     pub frames: Vec<PathBuf>,
-    /// Integer scale of the output grid.
-    #[arg(long, default_value_t = 2)]
-    pub scale: usize,
-    /// tikhonov (CG least squares, default), tv, shift-add, median, interpolate or bicubic.
-    #[arg(long, default_value = "tikhonov")]
-    pub method: String,
+    /// Integer scale of the output grid (default: the scale recorded in FOLDER/summary.json by `multiaperture simulate`, else 2).
+    #[arg(long)]
+    pub scale: Option<usize>,
+    /// The reconstruction: CG least squares with a Tikhonov or TV prior, shift-and-add (mean or median), smoothed interpolation, or bicubic.
+    #[arg(long, value_enum, default_value_t = MethodArg::Tikhonov)]
+    pub method: MethodArg,
     /// CSV of the frames' shifts (columns dx_px, dy_px, low-resolution pixels, in frame order).
     #[arg(long, conflicts_with = "register")]
     pub shifts: Option<PathBuf>,
     /// Registration when no shift file is given: phase (phase correlation, 1/100 px) or com (centre of mass).
-    #[arg(long, default_value = "phase")]
-    pub register: String,
-    /// Diffraction-limited optics with this cutoff in cycles per low-resolution pixel (default: no optical blur in the model).
+    #[arg(long, value_enum, default_value_t = RegisterArg::Phase)]
+    pub register: RegisterArg,
+    /// Diffraction-limited optics with this cutoff in cycles per low-resolution pixel (default: the cutoff recorded in FOLDER/summary.json by `multiaperture simulate`, else no optical blur in the model).
     #[arg(long)]
     pub cutoff: Option<f64>,
-    /// Pixel fill factor (box pixels).
-    #[arg(long, default_value_t = 1.0)]
-    pub fill_factor: f64,
+    /// Pixel fill factor (box pixels; default: recorded in FOLDER/summary.json, else 1).
+    #[arg(long)]
+    pub fill_factor: Option<f64>,
     /// Flat-field correction before registration: GAIN.npy,OFFSET.npy, each
     /// (frames, rows, columns) as `multiaperture simulate --write-flat-field`
     /// writes them, or one (rows, columns) map for every frame; each frame
@@ -278,8 +278,8 @@ pub struct SuperresArgs {
     #[arg(long)]
     pub lambda: Option<f64>,
     /// gradient-prior (λ = σ²/ŝ², default) or discrepancy (Morozov).
-    #[arg(long, default_value = "gradient-prior")]
-    pub lambda_rule: String,
+    #[arg(long, value_enum, default_value_t = LambdaRuleArg::GradientPrior)]
+    pub lambda_rule: LambdaRuleArg,
     /// CG iterations at most.
     #[arg(long)]
     pub iterations: Option<usize>,
@@ -287,14 +287,59 @@ pub struct SuperresArgs {
     #[arg(long)]
     pub truth: Option<PathBuf>,
     /// Colour images: luminance (Rec. 709), red, green, blue, or per-channel (each channel reconstructed with the shifts registered on the luminance; an RGB PNG beside the per-channel files).
-    #[arg(long, default_value = "luminance", value_parser = ["luminance", "red", "green", "blue", "per-channel"])]
-    pub color: String,
+    #[arg(long, value_enum, default_value_t = crate::color::ColorArg::Luminance)]
+    pub color: crate::color::ColorArg,
     /// Output folder.
     #[arg(long, default_value = "superres-out")]
     pub out: PathBuf,
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `multiaperture simulate --format`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FrameFormat {
+    /// 32-bit float TIFF (exact).
+    Tiff32,
+    /// 16-bit PNG (clamped to [0, 1]).
+    Png16,
+}
+
+/// `superres --method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MethodArg {
+    /// CG least squares with a Tikhonov (gradient) prior.
+    Tikhonov,
+    /// CG least squares with a total-variation prior.
+    Tv,
+    /// Shift-and-add (mean).
+    ShiftAdd,
+    /// Shift-and-add (median).
+    Median,
+    /// Smoothed scattered-data interpolation.
+    Interpolate,
+    /// Aligned bicubic upsampling of frame 0.
+    Bicubic,
+}
+
+/// `superres --register`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RegisterArg {
+    /// Phase correlation, 1/100 px.
+    Phase,
+    /// Centre of mass.
+    Com,
+}
+
+/// `superres --lambda-rule`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LambdaRuleArg {
+    /// λ = σ²/ŝ² (Gaussian MAP).
+    GradientPrior,
+    /// Morozov's discrepancy principle.
+    Discrepancy,
 }
 
 /// `aperture multiaperture analyze`.

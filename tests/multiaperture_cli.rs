@@ -1141,3 +1141,70 @@ fn flat_field_correction_recovers_the_clean_reconstruction() {
         assert!(!out.exists());
     }
 }
+
+/// `superres FOLDER` on a folder written by `multiaperture simulate` uses the
+/// forward model recorded in its summary.json (optical cutoff, fill factor,
+/// scale) unless a flag overrides it, and says so: without flags it gives
+/// the same reconstruction as with the recorded values given as flags.
+#[test]
+fn superres_of_a_simulate_folder_uses_the_recorded_forward_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let sim = simulate(d, "data/images/camera.png");
+    let truth = sim.join("truth.png");
+    let shifts = sim.join("shifts.csv");
+    let run = |name: &str, extra: &[&str]| {
+        let out = d.join(name);
+        let mut args = vec![
+            "superres",
+            sim.to_str().unwrap(),
+            "--shifts",
+            shifts.to_str().unwrap(),
+            "--truth",
+            truth.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ];
+        args.extend(extra);
+        let (code, stdout, stderr) = aperture(d, &args);
+        assert_eq!(code, Some(0), "{extra:?}: {stderr}");
+        (json_of(&stdout), stderr, out)
+    };
+    let (recorded, stderr, out_r) = run("recorded", &[]);
+    let (flags, _, out_f) = run(
+        "flags",
+        &["--scale", "4", "--cutoff", "1.5", "--fill-factor", "1"],
+    );
+    assert!(stderr.contains("forward model"), "{stderr}");
+    assert!(stderr.contains("summary.json"), "{stderr}");
+    let src = &recorded["forward_model_source"];
+    for key in ["cutoff", "fill_factor", "scale"] {
+        assert_eq!(src[key], "simulate summary.json", "{key}: {src}");
+        assert_eq!(flags["forward_model_source"][key], "flag", "{key}");
+    }
+    assert_eq!(recorded["scale"], 4);
+    assert_eq!(
+        recorded["optics"]["diffraction_cutoff_cyc_per_lowres_px"],
+        1.5
+    );
+    for key in [
+        "psnr_db",
+        "ssim",
+        "gain_over_bicubic_db",
+        "lambda",
+        "residual",
+    ] {
+        assert_eq!(recorded[key], flags[key], "{key}");
+    }
+    let a = aperture_io::images::read_gray(&out_r.join("superres.tiff")).unwrap();
+    let b = aperture_io::images::read_gray(&out_f.join("superres.tiff")).unwrap();
+    assert_eq!(a, b);
+    // a flag overrides the record
+    let (no_optics, _, _) = run("override", &["--cutoff", "4"]);
+    assert_eq!(no_optics["forward_model_source"]["cutoff"], "flag");
+    assert_eq!(
+        no_optics["forward_model_source"]["scale"],
+        "simulate summary.json"
+    );
+}

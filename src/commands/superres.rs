@@ -4,17 +4,17 @@
 //! [`aperture::superres`] (shifts in low-resolution pixels, +x = columns,
 //! a positive shift moves content towards +x; frame 0 is the reference).
 
-use crate::cli::{SimulateArgs, SuperresArgs};
+use crate::cli::{FrameFormat, LambdaRuleArg, MethodArg, RegisterArg, SimulateArgs, SuperresArgs};
 use crate::output::{ensure_dir, sig, write_json, write_text};
 use anyhow::{bail, Context, Result};
-use aperture::restore::{psnr, ssim};
-use aperture::superres::registration::{register_all, Background, Method, PhaseCorrelation};
-use aperture::superres::{
-    bicubic_upsample, estimate_noise, interpolate_smooth, shift_and_add, shift_condition, simulate,
-    simulate::truth, simulate_with_depth, Combine, Lambda, LeastSquares, MultiFrameOperator,
-    NoiseEstimate, Optics, Shift, SuperresReport, TomboDesign,
+use aperture::superres::{simulate, simulate::truth, simulate_with_depth, Shift, TomboDesign};
+use aperture_io::images::ColorMode;
+use aperture_workflows::superres::{
+    ForwardModel, ForwardModelSource, LambdaRule, Method, RecordedModel, Register, Shifts,
+    SuperresResult, SuperresSpec,
 };
 use ndarray::Array2;
+use serde::Serialize;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 
@@ -39,10 +39,10 @@ fn tombo_design(
     super::scenes::tombo_design(d, (lr, lc), seed)
 }
 
-fn write_frame(path: &Path, a: &Array2<f64>, format: &str) -> Result<()> {
+fn write_frame(path: &Path, a: &Array2<f64>, format: FrameFormat) -> Result<()> {
     match format {
-        "tiff32" => aperture_io::images::write_tiff_f32(path, a)?,
-        _ => {
+        FrameFormat::Tiff32 => aperture_io::images::write_tiff_f32(path, a)?,
+        FrameFormat::Png16 => {
             aperture_io::images::write_png(
                 path,
                 a,
@@ -70,11 +70,7 @@ pub fn simulate_cmd(a: &SimulateArgs) -> Result<()> {
         Some(_) => Some(super::simulate_options::lenslet_geometry(&d, &a.design)?),
         None => None,
     };
-    let scene = crate::color::read_one(
-        &a.scene,
-        crate::color::mode(&a.color)?,
-        "multiaperture simulate",
-    )?;
+    let scene = crate::color::read_one(&a.scene, a.color.mode(), "multiaperture simulate")?;
     if let Some(((i, j), v)) = scene
         .indexed_iter()
         .find(|(_, v)| !(0.0..=1.0).contains(*v))
@@ -136,7 +132,10 @@ pub fn simulate_cmd(a: &SimulateArgs) -> Result<()> {
         );
     }
     let truth_img = truth(&design, &scene)?;
-    let ext = if a.format == "tiff32" { "tiff" } else { "png" };
+    let ext = match a.format {
+        FrameFormat::Tiff32 => "tiff",
+        FrameFormat::Png16 => "png",
+    };
     // everything computed: now write
     ensure_dir(&a.out)?;
     let mut shifts_csv = String::from("frame,file,dx_px,dy_px\n");
@@ -144,7 +143,7 @@ pub fn simulate_cmd(a: &SimulateArgs) -> Result<()> {
     for (k, (f, sh)) in cap.frames.iter().zip(&shifts).enumerate() {
         let name = format!("frame_{k:02}.{ext}");
         clamped += f.iter().filter(|v| !(0.0..=1.0).contains(*v)).count();
-        write_frame(&a.out.join(&name), f, &a.format)?;
+        write_frame(&a.out.join(&name), f, a.format)?;
         shifts_csv.push_str(&format!("{k},{name},{:.9},{:.9}\n", sh.dx_px, sh.dy_px));
     }
     write_text(&a.out.join("shifts.csv"), &shifts_csv)?;
@@ -161,7 +160,11 @@ pub fn simulate_cmd(a: &SimulateArgs) -> Result<()> {
         aperture_io::arrays::write_npy3(&a.out.join("gain.npy"), &stack(&p.gain))?;
         aperture_io::arrays::write_npy3(&a.out.join("offset.npy"), &stack(&p.offset))?;
     }
-    let clamped = if a.format == "tiff32" { 0 } else { clamped };
+    let clamped = if a.format == FrameFormat::Tiff32 {
+        0
+    } else {
+        clamped
+    };
     if clamped > 0 && pattern.is_some() {
         warnings.push(format!(
             "{clamped} samples outside [0, 1] were clamped in the 16-bit PNG frames (the fixed-pattern offsets push dark pixels below 0); use --format tiff32 to keep them"
@@ -356,20 +359,42 @@ fn read_flat_field(
     Ok(aperture::superres::FixedPattern { gain, offset })
 }
 
-/// `aperture superres`.
-pub fn superres_cmd(a: &SuperresArgs) -> Result<()> {
-    let paths = frame_paths(&a.frames)?;
-    if paths.len() < 2 {
-        bail!("superres needs at least two frames (got {})", paths.len());
+/// The forward model `multiaperture simulate` recorded in `FOLDER/summary.json`,
+/// when the frames were given as one folder that holds one.
+fn recorded_model(args: &[PathBuf]) -> Result<Option<(PathBuf, RecordedModel)>> {
+    if args.len() != 1 || !args[0].is_dir() {
+        return Ok(None);
     }
-    // single-channel frames (the luminance in per-channel mode) for sizes and registration
-    let read_mode = match crate::color::mode(&a.color)? {
-        aperture_io::images::ColorMode::PerChannel => aperture_io::images::ColorMode::Luminance,
-        m => m,
-    };
+    let p = args[0].join("summary.json");
+    if !p.is_file() {
+        return Ok(None);
+    }
+    let text =
+        std::fs::read_to_string(&p).with_context(|| format!("cannot read {}", p.display()))?;
+    Ok(RecordedModel::from_summary_json(&text).map(|m| (p, m)))
+}
+
+/// `summary.json` of `superres`: the run's result with the command's own
+/// fields (the frame files, the flags as given, where things came from).
+#[derive(Serialize)]
+struct Summary<'a> {
+    frames: Vec<String>,
+    #[serde(flatten)]
+    result: &'a SuperresResult,
+    noise_sigma_source: &'static str,
+    color: crate::color::ColorArg,
+    flat_field: Option<&'a str>,
+    shifts_source: &'static str,
+    forward_model_source: ForwardModelSource,
+}
+
+const ESTIMATED_NOISE: &str = "estimated from the frames (aperture::superres::estimate_noise): the mean noise eigenvalue of the frames' covariance across frames (Wax–Kailath MDL), or the Haar-diagonal MAD over the blocks without structure when that is lower or the only one; see noise_estimate";
+
+/// Reads the frames (one channel each) and checks they share one size.
+fn read_frames(paths: &[PathBuf], mode: ColorMode) -> Result<Vec<Array2<f64>>> {
     let mut frames = Vec::new();
-    for p in &paths {
-        frames.push(crate::color::read_one(p, read_mode, "superres")?);
+    for p in paths {
+        frames.push(crate::color::read_one(p, mode, "superres")?);
     }
     let dim = frames[0].dim();
     for (p, f) in paths.iter().zip(&frames) {
@@ -385,299 +410,199 @@ pub fn superres_cmd(a: &SuperresArgs) -> Result<()> {
             );
         }
     }
-    let flat_field = match &a.flat_field {
-        Some(spec) => Some(read_flat_field(spec, frames.len(), dim)?),
-        None => None,
+    Ok(frames)
+}
+
+/// The library spec of the flags; returns it with where the forward model came from.
+fn spec_of(a: &SuperresArgs, paths: &[PathBuf]) -> Result<(SuperresSpec, ForwardModelSource)> {
+    let mode = a.color.mode();
+    // single-channel frames (the luminance in per-channel mode) for sizes and registration
+    let read_mode = match mode {
+        ColorMode::PerChannel => ColorMode::Luminance,
+        m => m,
     };
-    if let Some(ff) = &flat_field {
-        frames = ff.correct(&frames)?;
-    }
-    let r = a.scale;
-    if !(1..=16).contains(&r) {
-        bail!("--scale {r}: use an integer from 1 to 16");
-    }
-    let k = frames.len();
-    let regularised = matches!(a.method.as_str(), "tikhonov" | "tv");
-    if k < r * r && !regularised {
-        bail!(
-            "{k} frames cannot fill a scale-{r} grid ({} sub-pixel positions) with --method {}; give at least {} frames, a smaller --scale, or a regularised method (tikhonov, tv)",
-            r * r,
-            a.method,
-            r * r
+    let frames = read_frames(paths, read_mode)?;
+    let (k, dim) = (frames.len(), frames[0].dim());
+    let recorded = recorded_model(&a.frames)?;
+    let (forward, scale, source) = ForwardModel::resolve(
+        a.cutoff,
+        a.fill_factor,
+        a.scale,
+        recorded.as_ref().map(|r| r.1),
+    );
+    if let Some((p, _)) = &recorded {
+        eprintln!(
+            "forward model: cutoff {}, fill factor {}, scale {scale} ({:?}; from {} unless a flag is given: --cutoff, --fill-factor, --scale)",
+            forward
+                .cutoff_cyc_per_lowres_px
+                .map_or("none".to_string(), |c| format!("{c} cycles per low-resolution pixel")),
+            forward.fill_factor,
+            source,
+            p.display()
         );
     }
-    // shifts: given, or registered against frame 0
-    let mut registration = Value::Null;
+    let flat_field = match &a.flat_field {
+        Some(spec) => Some(read_flat_field(spec, k, dim)?),
+        None => None,
+    };
     let shifts = match &a.shifts {
-        Some(p) => read_shifts(p, k)?,
-        None => {
-            let method = match a.register.as_str() {
-                "phase" => Method::PhaseCorrelation(PhaseCorrelation::default()),
-                "com" => Method::CentreOfMass(Background::Minimum),
-                other => bail!("--register {other}: use phase (phase correlation, 1/100 px) or com (centre of mass)"),
-            };
-            let regs = register_all(&frames[0], &frames, method)?;
-            let unreliable: Vec<usize> = regs
-                .iter()
-                .enumerate()
-                .filter(|(_, g)| !g.reliable)
-                .map(|(i, _)| i)
-                .collect();
-            for i in &unreliable {
-                eprintln!(
-                    "warning: frame {} ({}): registration unreliable ({:?}); its shift ({:+.3}, {:+.3}) px may be wrong",
-                    i,
-                    paths[*i].display(),
-                    regs[*i].issue,
-                    regs[*i].shift_x_px,
-                    regs[*i].shift_y_px
+        Some(p) => Shifts::Known(read_shifts(p, k)?),
+        None => Shifts::Register(match a.register {
+            RegisterArg::Phase => Register::Phase,
+            RegisterArg::Com => Register::CentreOfMass,
+        }),
+    };
+    let channels = if mode == ColorMode::PerChannel {
+        let per: Result<Vec<_>> = paths
+            .iter()
+            .map(|p| crate::color::read_all(p, mode))
+            .collect();
+        Some(per?)
+    } else {
+        None
+    };
+    let truth = match &a.truth {
+        Some(tp) => {
+            let t = crate::color::read_one(tp, read_mode, "superres")?;
+            if t.dim() != (dim.0 * scale, dim.1 * scale) {
+                bail!(
+                    "--truth {}: {}×{} but the reconstruction is {}×{} (scale {scale} × {}×{})",
+                    tp.display(),
+                    t.nrows(),
+                    t.ncols(),
+                    dim.0 * scale,
+                    dim.1 * scale,
+                    dim.0,
+                    dim.1
                 );
             }
-            registration = json!({
-                "method": a.register,
-                "unreliable_frames": unreliable,
-                "frames": regs.iter().map(|g| json!({"dx_px": sig(g.shift_x_px), "dy_px": sig(g.shift_y_px), "peak": sig(g.peak), "reliable": g.reliable})).collect::<Vec<_>>(),
-            });
-            regs.iter()
-                .map(|g| Shift::new(g.shift_x_px, g.shift_y_px))
-                .collect()
+            Some(t)
         }
+        None => None,
     };
-    let cond = shift_condition(&shifts, r);
-    let mode = crate::color::mode(&a.color)?;
-    let (image, report, noise, channels) = if mode == aperture_io::images::ColorMode::PerChannel {
-        // each channel reconstructed with the shifts found on the luminance
-        let mut per = Vec::new();
-        for p in &paths {
-            per.push(crate::color::read_all(p, mode)?);
-        }
-        let nch = per[0].len();
-        if per.iter().any(|c| c.len() != nch) {
-            bail!("--color per-channel: the frames mix gray and colour files");
-        }
-        let mut out = Vec::new();
-        for c in 0..nch {
-            let mut fr: Vec<Array2<f64>> = per.iter().map(|f| f[c].clone()).collect();
-            if let Some(ff) = &flat_field {
-                fr = ff.correct(&fr)?;
-            }
-            out.push(reconstruct(a, &fr, &shifts, r, cond)?);
-        }
-        let lum = if nch == 3 {
-            let w = aperture_io::images::REC709_WEIGHTS;
-            &out[0].0 * w[0] + &out[1].0 * w[1] + &out[2].0 * w[2]
-        } else {
-            out[0].0.clone()
-        };
-        let rep = out[0].1.clone();
-        let sig0 = out[0].2.clone();
-        (
-            lum,
-            rep,
-            sig0,
-            Some(out.into_iter().map(|o| o.0).collect::<Vec<_>>()),
-        )
-    } else {
-        let (i, r2, s2) = reconstruct(a, &frames, &shifts, r, cond)?;
-        (i, r2, s2, None)
+    let method = match a.method {
+        MethodArg::Tikhonov => Method::Tikhonov,
+        MethodArg::Tv => Method::Tv,
+        MethodArg::ShiftAdd => Method::ShiftAdd,
+        MethodArg::Median => Method::Median,
+        MethodArg::Interpolate => Method::Interpolate,
+        MethodArg::Bicubic => Method::Bicubic,
     };
-    let (sigma, estimate) = noise;
-    if let Some(((i, j), v)) = image.indexed_iter().find(|(_, v)| !v.is_finite()) {
-        bail!("the reconstruction has a non-finite pixel ({i}, {j}) = {v} (shift condition {cond:.3e}); check the shifts");
-    }
-    // scores against the truth, with the bicubic baseline for reference
-    let mut scores = Value::Null;
-    if let Some(tp) = &a.truth {
-        let t = crate::color::read_one(tp, read_mode, "superres")?;
-        if t.dim() != image.dim() {
-            bail!(
-                "--truth {}: {}×{} but the reconstruction is {}×{} (scale {r} × {}×{})",
-                tp.display(),
-                t.nrows(),
-                t.ncols(),
-                image.nrows(),
-                image.ncols(),
-                dim.0,
-                dim.1
-            );
-        }
-        let base = bicubic_upsample(&frames[0], shifts[0], r)?;
-        let clip = |x: &Array2<f64>| x.mapv(|v| v.clamp(0.0, 1.0));
-        let (p, q) = (psnr(&clip(&image), &t, 1.0)?, ssim(&clip(&image), &t, 1.0)?);
-        let (pb, qb) = (psnr(&clip(&base), &t, 1.0)?, ssim(&clip(&base), &t, 1.0)?);
-        scores = json!({ "psnr_db": sig(p), "ssim": sig(q), "bicubic_psnr_db": sig(pb), "bicubic_ssim": sig(qb), "gain_over_bicubic_db": sig(p - pb), "note": "the reconstruction clipped to [0, 1]; bicubic = aligned Keys upsampling of frame 0" });
-    }
-    ensure_dir(&a.out)?;
+    let lambda_rule = match a.lambda_rule {
+        LambdaRuleArg::GradientPrior => LambdaRule::GradientPrior,
+        LambdaRuleArg::Discrepancy => LambdaRule::Discrepancy,
+    };
+    let spec = SuperresSpec {
+        frames,
+        channels,
+        scale,
+        method,
+        shifts,
+        forward,
+        sigma: a.sigma,
+        lambda: a.lambda,
+        lambda_rule,
+        iterations: a.iterations,
+        flat_field,
+        truth,
+    };
+    Ok((spec, source))
+}
+
+/// Writes the reconstruction (and the channels of a per-channel run).
+fn write_images(out: &Path, res: &SuperresResult) -> Result<()> {
+    ensure_dir(out)?;
+    let image = &res.image;
     aperture_io::images::write_png(
-        &a.out.join("superres.png"),
-        &image,
+        &out.join("superres.png"),
+        image,
         aperture_io::images::IntDepth::Sixteen,
         0.0,
         1.0,
     )?;
-    aperture_io::images::write_tiff_f32(&a.out.join("superres.tiff"), &image)?;
-    if let Some(ch) = &channels {
+    aperture_io::images::write_tiff_f32(&out.join("superres.tiff"), image)?;
+    if let Some(ch) = &res.channels {
         for (c, img) in ch.iter().enumerate() {
             let tag = ["r", "g", "b"].get(c).copied().unwrap_or("c");
-            aperture_io::images::write_tiff_f32(&a.out.join(format!("superres_{tag}.tiff")), img)?;
+            aperture_io::images::write_tiff_f32(&out.join(format!("superres_{tag}.tiff")), img)?;
         }
         if ch.len() == 3 {
             aperture_io::images::write_png_rgb16(
-                &a.out.join("superres_rgb.png"),
+                &out.join("superres_rgb.png"),
                 [&ch[0], &ch[1], &ch[2]],
                 0.0,
                 1.0,
             )?;
         }
     }
-    let mut summary = json!({
-        "frames": paths.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
-        "lowres": [dim.0, dim.1],
-        "scale": r,
-        "output": [image.nrows(), image.ncols()],
-        "method": report.method,
-        "iterations": report.iterations,
-        "residual": sig(report.residual),
-        "lambda": sig(report.lambda),
-        "lambda_rule": report.lambda_rule,
-        "seconds": sig(report.seconds),
-        "shift_condition": sig(cond),
-        "noise_sigma": sig(sigma),
-        "noise_sigma_source": if a.sigma.is_some() { "--sigma" } else { "estimated from the frames (aperture::superres::estimate_noise): the mean noise eigenvalue of the frames' covariance across frames (Wax–Kailath MDL), or the Haar-diagonal MAD over the blocks without structure when that is lower or the only one; see noise_estimate" },
-        "noise_estimate": estimate.as_ref().map(|e| json!({
-            "used": e.source.as_str(),
-            "cross_frame": e.cross_frame.map(sig),
-            "noise_dimensions": e.noise_dimensions,
-            "group_size": e.group_size,
-            "single_frame": sig(e.single_frame),
-            "single_frame_blocks": e.single_frame_blocks,
-        })),
-        "optics": a.cutoff.map(|c| json!({"diffraction_cutoff_cyc_per_lowres_px": c})),
-        "fill_factor": a.fill_factor,
-        "color": a.color,
-        "channels_reconstructed": channels.as_ref().map_or(1, |c| c.len()),
-        "flat_field": a.flat_field,
-        "shifts": shifts.iter().map(|s| json!([sig(s.dx_px), sig(s.dy_px)])).collect::<Vec<_>>(),
-        "shifts_source": if a.shifts.is_some() { "file" } else { "registration" },
-        "registration": registration,
-    });
-    if let Value::Object(m) = &scores {
-        for (k2, v) in m {
-            summary[k2] = v.clone();
-        }
-    }
-    write_json(&a.out.join("summary.json"), &summary)?;
-    if a.json {
-        crate::say!("{}", serde_json::to_string_pretty(&summary)?);
-    } else {
-        crate::say!(
-            "{} from {k} frames of {}×{}: {}×{} ({} iterations, λ = {:.3e}, {:.2} s)",
-            report.method,
-            dim.0,
-            dim.1,
-            image.nrows(),
-            image.ncols(),
-            report.iterations,
-            report.lambda,
-            report.seconds
-        );
-        if let Some(p) = summary["psnr_db"].as_f64() {
-            crate::say!(
-                "PSNR {p:.2} dB, SSIM {:.4} against {}; aligned bicubic {:.2} dB",
-                summary["ssim"].as_f64().unwrap_or(f64::NAN),
-                a.truth
-                    .as_ref()
-                    .map(|t| t.display().to_string())
-                    .unwrap_or_default(),
-                summary["bicubic_psnr_db"].as_f64().unwrap_or(f64::NAN)
-            );
-        }
-        crate::say!("wrote {}", a.out.join("superres.png").display());
-    }
     Ok(())
 }
 
-fn direct_report(method: &str, t0: std::time::Instant, cond: f64) -> SuperresReport {
-    SuperresReport {
-        method: method.into(),
-        iterations: 0,
-        residual: f64::NAN,
-        solver_residual: f64::NAN,
-        lambda: 0.0,
-        lambda_rule: "none (direct method)".into(),
-        seconds: t0.elapsed().as_secs_f64(),
-        shift_condition: cond,
+/// `aperture superres`.
+pub fn superres_cmd(a: &SuperresArgs) -> Result<()> {
+    let paths = frame_paths(&a.frames)?;
+    if paths.len() < 2 {
+        bail!("superres needs at least two frames (got {})", paths.len());
     }
-}
-
-/// The noise σ a reconstruction used, with its estimate (without `--sigma`).
-type NoiseUsed = (f64, Option<NoiseEstimate>);
-
-/// One reconstruction of `frames` (one channel) with `shifts`; returns the
-/// image, the report and the noise σ used.
-fn reconstruct(
-    a: &SuperresArgs,
-    frames: &[Array2<f64>],
-    shifts: &[Shift],
-    r: usize,
-    cond: f64,
-) -> Result<(Array2<f64>, SuperresReport, NoiseUsed)> {
-    let dim = frames[0].dim();
-    let optics = match a.cutoff {
-        Some(c) => vec![Optics::Diffraction {
-            cutoff_cyc_per_lowres_px: c,
-        }],
-        None => vec![Optics::None],
-    };
-    let (sigma, estimate) = match a.sigma {
-        Some(s) => (s, None),
-        None => {
-            let e = estimate_noise(frames)?;
-            (e.sigma, Some(e))
+    let (spec, forward_model_source) = spec_of(a, &paths)?;
+    let res = aperture_workflows::superres::run(&spec)?;
+    if let Some(reg) = &res.registration {
+        for &i in &reg.unreliable_frames {
+            let g = &reg.frames[i];
+            eprintln!(
+                "warning: frame {} ({}): registration unreliable ({:?}); its shift ({:+.3}, {:+.3}) px may be wrong",
+                i,
+                paths[i].display(),
+                g.issue,
+                g.dx_px,
+                g.dy_px
+            );
         }
-    };
-    let needs_sigma = matches!(a.method.as_str(), "tikhonov" | "tv") && a.lambda.is_none();
-    if needs_sigma && estimate.is_some() && sigma <= 0.0 {
-        bail!("the frames show no noise (estimated σ = 0: noise-free or flat frames), so --lambda-rule {} has no σ to use; give --sigma S or --lambda L", a.lambda_rule);
     }
-    let (image, report): (Array2<f64>, SuperresReport) = match a.method.as_str() {
-        "tikhonov" | "tv" => {
-            let lambda = match (a.lambda, a.lambda_rule.as_str()) {
-                (Some(l), _) => Lambda::Fixed(l),
-                (None, "discrepancy") => Lambda::Discrepancy { sigma },
-                (None, "gradient-prior") => Lambda::GradientPrior { sigma },
-                (None, other) => bail!("--lambda-rule {other}: use gradient-prior or discrepancy"),
-            };
-            let mut ls = if a.method == "tv" {
-                LeastSquares::total_variation(lambda)
-            } else {
-                LeastSquares::tikhonov(lambda)
-            };
-            if let Some(n) = a.iterations {
-                ls.max_iterations = n;
-            }
-            let mut op = MultiFrameOperator::new(dim, r, a.fill_factor, shifts, &optics)?;
-            ls.solve(&mut op, frames)?
-        }
-        "shift-add" | "median" => {
-            let t0 = std::time::Instant::now();
-            let comb = if a.method == "median" {
-                Combine::Median
-            } else {
-                Combine::Mean
-            };
-            let img = shift_and_add(frames, shifts, r, comb)?;
-            (img, direct_report(&a.method, t0, cond))
-        }
-        "interpolate" => interpolate_smooth(frames, shifts, r, 1.0, a.iterations.unwrap_or(200))?,
-        "bicubic" => {
-            let t0 = std::time::Instant::now();
-            let img = bicubic_upsample(&frames[0], shifts[0], r)?;
-            (img, direct_report("bicubic", t0, cond))
-        }
-        other => {
-            bail!("--method {other}: use tikhonov, tv, shift-add, median, interpolate or bicubic")
-        }
-    };
-    Ok((image, report, (sigma, estimate)))
+    write_images(&a.out, &res)?;
+    let summary = serde_json::to_value(Summary {
+        frames: paths.iter().map(|p| p.display().to_string()).collect(),
+        result: &res,
+        noise_sigma_source: if a.sigma.is_some() {
+            "--sigma"
+        } else {
+            ESTIMATED_NOISE
+        },
+        color: a.color,
+        flat_field: a.flat_field.as_deref(),
+        shifts_source: if a.shifts.is_some() {
+            "file"
+        } else {
+            "registration"
+        },
+        forward_model_source,
+    })?;
+    write_json(&a.out.join("summary.json"), &summary)?;
+    if a.json {
+        crate::say!("{}", serde_json::to_string_pretty(&summary)?);
+        return Ok(());
+    }
+    crate::say!(
+        "{} from {} frames of {}×{}: {}×{} ({} iterations, λ = {:.3e}, {:.2} s)",
+        res.method,
+        paths.len(),
+        res.lowres[0],
+        res.lowres[1],
+        res.output[0],
+        res.output[1],
+        res.iterations,
+        res.lambda,
+        res.seconds
+    );
+    if let (Some(s), Some(t)) = (&res.scores, &a.truth) {
+        crate::say!(
+            "PSNR {:.2} dB, SSIM {:.4} against {}; aligned bicubic {:.2} dB",
+            s.psnr_db,
+            s.ssim,
+            t.display(),
+            s.bicubic_psnr_db
+        );
+    }
+    crate::say!("wrote {}", a.out.join("superres.png").display());
+    Ok(())
 }

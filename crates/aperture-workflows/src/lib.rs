@@ -11,10 +11,12 @@
 //! Modules in data-flow order:
 //! - [`error`]: the one error type of the workflows, with data.
 //! - [`progress`]: how a long workflow reports its progress.
+//! - [`superres`]: register → reconstruct several low-resolution frames into one image.
 #![deny(missing_docs)]
 
 pub mod error;
 pub mod progress;
+pub mod superres;
 
 pub use error::{WorkflowError, WorkflowResult};
 pub use progress::{Progress, Silent};
