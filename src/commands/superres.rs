@@ -10,8 +10,8 @@ use anyhow::{bail, Context, Result};
 use aperture::superres::{simulate, simulate::truth, simulate_with_depth, Shift, TomboDesign};
 use aperture_io::images::ColorMode;
 use aperture_workflows::superres::{
-    ForwardModel, ForwardModelSource, LambdaRule, Method, RecordedModel, Register, Shifts,
-    SuperresResult, SuperresSpec,
+    Channels, ForwardModel, ForwardModelSource, LambdaRule, Method, RecordedModel, Register,
+    Shifts, SuperresResult, SuperresSpec,
 };
 use ndarray::Array2;
 use serde::Serialize;
@@ -457,7 +457,10 @@ fn spec_of(a: &SuperresArgs, paths: &[PathBuf]) -> Result<(SuperresSpec, Forward
             .iter()
             .map(|p| crate::color::read_all(p, mode))
             .collect();
-        Some(per?)
+        Some(Channels {
+            frames: per?,
+            luminance_weights: aperture_io::images::REC709_WEIGHTS,
+        })
     } else {
         None
     };

@@ -119,15 +119,26 @@ impl LambdaRule {
     }
 }
 
+/// The colour channels of the frames, for a per-channel reconstruction.
+#[derive(Debug, Clone)]
+pub struct Channels {
+    /// `[frame][channel]`: R, G, B of a colour file, or its one gray channel.
+    pub frames: Vec<Vec<Array2<f64>>>,
+    /// The weights `(w_R, w_G, w_B)` of the luminance that [`SuperresSpec::frames`]
+    /// hold, with which the channel reconstructions are combined into the
+    /// image (Rec. 709: 0.2126, 0.7152, 0.0722).
+    pub luminance_weights: [f64; 3],
+}
+
 /// A superresolution run.
 #[derive(Debug, Clone)]
 pub struct SuperresSpec {
     /// One channel per frame (the luminance in per-channel mode): what is
     /// registered and, without [`Self::channels`], reconstructed.
     pub frames: Vec<Array2<f64>>,
-    /// Per-channel mode: every channel of every frame (`[frame][channel]`),
-    /// each channel reconstructed with the shifts found on [`Self::frames`].
-    pub channels: Option<Vec<Vec<Array2<f64>>>>,
+    /// Per-channel mode: every channel of every frame, each channel
+    /// reconstructed with the shifts found on [`Self::frames`].
+    pub channels: Option<Channels>,
     /// Integer scale of the output grid (1 to 16).
     pub scale: usize,
     /// The reconstruction method.
@@ -197,7 +208,7 @@ pub fn run(spec: &SuperresSpec) -> WorkflowResult<SuperresResult> {
     let (shifts, registration) = shifts_of(&spec.shifts, &frames)?;
     let cond = shift_condition(&shifts, r);
     let (image, report, noise, channels) = match &spec.channels {
-        Some(per) => per_channel(spec, per, &shifts, cond)?,
+        Some(ch) => per_channel(spec, ch, &shifts, cond)?,
         None => {
             let (i, rep, n) = reconstruct(spec, &frames, &shifts, cond)?;
             (i, rep, n, None)
@@ -296,10 +307,11 @@ type Reconstruction = (
 /// image is the Rec. 709 luminance of R, G, B (or the one gray channel).
 fn per_channel(
     spec: &SuperresSpec,
-    per: &[Vec<Array2<f64>>],
+    channels: &Channels,
     shifts: &[Shift],
     cond: f64,
 ) -> WorkflowResult<Reconstruction> {
+    let per = &channels.frames;
     let nch = per.first().map_or(0, Vec::len);
     if nch == 0 || per.iter().any(|c| c.len() != nch) {
         return Err(WorkflowError::invalid(
@@ -315,7 +327,7 @@ fn per_channel(
         out.push(reconstruct(spec, &fr, shifts, cond)?);
     }
     let lum = if nch == 3 {
-        let w = aperture_io::images::REC709_WEIGHTS;
+        let w = channels.luminance_weights;
         &out[0].0 * w[0] + &out[1].0 * w[1] + &out[2].0 * w[2]
     } else {
         out[0].0.clone()
