@@ -10,10 +10,12 @@
 //! serialisation is the command's `summary.json` core. Spec fields are
 //! named in error messages as the command-line flags that set them.
 
+mod comparison;
 mod forward_model;
 mod result;
 pub(crate) mod ser;
 
+pub use comparison::{compare_methods, MethodComparison, MethodScore};
 pub use forward_model::{ForwardModel, ForwardModelSource, RecordedModel, Source};
 pub use result::{
     NoiseEstimateSummary, OpticsSummary, RegisteredFrame, RegistrationSummary, Scores,
