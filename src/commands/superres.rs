@@ -55,6 +55,123 @@ fn write_frame(path: &Path, a: &Array2<f64>, format: FrameFormat) -> Result<()> 
     Ok(())
 }
 
+/// The scene of `--scene`, checked to lie in [0, 1].
+fn read_scene(a: &SimulateArgs) -> Result<Array2<f64>> {
+    let scene = crate::color::read_one(&a.scene, a.color.mode(), "multiaperture simulate")?;
+    if let Some(((i, j), v)) = scene
+        .indexed_iter()
+        .find(|(_, v)| !(0.0..=1.0).contains(*v))
+    {
+        bail!(
+            "--scene {}: pixel ({i}, {j}) = {v} is outside [0, 1]; scale the scene to [0, 1]",
+            a.scene.display()
+        );
+    }
+    Ok(scene)
+}
+
+/// Refuses frames with a non-finite sample (a bad scene or fixed pattern).
+fn check_finite(frames: &[Array2<f64>]) -> Result<()> {
+    if let Some(((k, (i, j)), v)) = frames
+        .iter()
+        .enumerate()
+        .flat_map(|(k, f)| f.indexed_iter().map(move |(ij, v)| ((k, ij), *v)))
+        .find(|(_, v)| !v.is_finite())
+    {
+        bail!(
+            "frame {k}: pixel ({i}, {j}) = {v} is not finite; check the scene and --fixed-pattern"
+        );
+    }
+    Ok(())
+}
+
+/// Writes the frames, shifts.csv, the truth and (with `--write-flat-field`)
+/// the flat field; returns the samples outside [0, 1] in the frames.
+fn write_capture(
+    a: &SimulateArgs,
+    frames: &[Array2<f64>],
+    shifts: &[Shift],
+    truth_img: &Array2<f64>,
+    pattern: Option<&aperture::superres::FixedPattern>,
+) -> Result<usize> {
+    let ext = match a.format {
+        FrameFormat::Tiff32 => "tiff",
+        FrameFormat::Png16 => "png",
+    };
+    ensure_dir(&a.out)?;
+    let mut shifts_csv = String::from("frame,file,dx_px,dy_px\n");
+    let mut clamped = 0usize;
+    for (k, (f, sh)) in frames.iter().zip(shifts).enumerate() {
+        let name = format!("frame_{k:02}.{ext}");
+        clamped += f.iter().filter(|v| !(0.0..=1.0).contains(*v)).count();
+        write_frame(&a.out.join(&name), f, a.format)?;
+        shifts_csv.push_str(&format!("{k},{name},{:.9},{:.9}\n", sh.dx_px, sh.dy_px));
+    }
+    write_text(&a.out.join("shifts.csv"), &shifts_csv)?;
+    aperture_io::images::write_png(
+        &a.out.join("truth.png"),
+        truth_img,
+        aperture_io::images::IntDepth::Sixteen,
+        0.0,
+        1.0,
+    )?;
+    aperture_io::images::write_tiff_f32(&a.out.join("truth.tiff"), truth_img)?;
+    if let (Some(p), true) = (pattern, a.write_flat_field) {
+        use super::simulate_options::stack;
+        aperture_io::arrays::write_npy3(&a.out.join("gain.npy"), &stack(&p.gain))?;
+        aperture_io::arrays::write_npy3(&a.out.join("offset.npy"), &stack(&p.offset))?;
+    }
+    Ok(clamped)
+}
+
+/// The console lines of `multiaperture simulate`.
+#[allow(clippy::too_many_arguments)]
+fn print_capture(
+    a: &SimulateArgs,
+    d: &aperture_io::multiaperture::MultiapertureDesign,
+    design: &TomboDesign,
+    cap: &aperture::superres::Capture,
+    r: usize,
+    summary: &Value,
+    depth: Option<&super::simulate_options::DepthSetup>,
+    pattern: Option<super::simulate_options::FixedPatternSpec>,
+) {
+    crate::say!(
+        "{} frames of {}×{} (scale {r}, cutoff {:.3} cycles/pixel, {} dB, σ = {:.3e}) written to {}",
+        cap.frames.len(),
+        design.lowres.0,
+        design.lowres.1,
+        design.cutoff_cyc_per_lowres_px.unwrap_or(0.0),
+        d.snr_db,
+        cap.noise_sigma,
+        a.out.display()
+    );
+    if let Some(z) = depth {
+        crate::say!(
+            "depth {} … {} m in {} layer(s): parallax spread {:.3} px; shifts.csv for the reference distance {} m",
+            sig(z.near_m),
+            sig(z.far_m),
+            z.layers,
+            summary["depth"]["parallax_spread_px"]
+                .as_f64()
+                .unwrap_or(f64::NAN),
+            sig(z.reference_m)
+        );
+    }
+    if let Some(spec) = pattern {
+        crate::say!(
+            "fixed pattern: gain std {}, offset std {}{}",
+            spec.gain_std,
+            spec.offset_std,
+            if a.write_flat_field {
+                " (flat field in gain.npy, offset.npy)"
+            } else {
+                ""
+            }
+        );
+    }
+}
+
 /// `aperture multiaperture simulate`: with `--depth`, each lenslet sees the
 /// scene with its parallax (see [`super::simulate_options`]); with
 /// `--fixed-pattern`, a per-pixel gain and offset is applied to the frames.
@@ -70,16 +187,7 @@ pub fn simulate_cmd(a: &SimulateArgs) -> Result<()> {
         Some(_) => Some(super::simulate_options::lenslet_geometry(&d, &a.design)?),
         None => None,
     };
-    let scene = crate::color::read_one(&a.scene, a.color.mode(), "multiaperture simulate")?;
-    if let Some(((i, j), v)) = scene
-        .indexed_iter()
-        .find(|(_, v)| !(0.0..=1.0).contains(*v))
-    {
-        bail!(
-            "--scene {}: pixel ({i}, {j}) = {v} is outside [0, 1]; scale the scene to [0, 1]",
-            a.scene.display()
-        );
-    }
+    let scene = read_scene(a)?;
     // centre crop to a multiple of the scale
     let r0 = super::scenes::scale_of(&d)?;
     let full = scene.dim();
@@ -120,46 +228,16 @@ pub fn simulate_cmd(a: &SimulateArgs) -> Result<()> {
         }
         None => None,
     };
-    if let Some(((k, (i, j)), v)) = cap
-        .frames
-        .iter()
-        .enumerate()
-        .flat_map(|(k, f)| f.indexed_iter().map(move |(ij, v)| ((k, ij), *v)))
-        .find(|(_, v)| !v.is_finite())
-    {
-        bail!(
-            "frame {k}: pixel ({i}, {j}) = {v} is not finite; check the scene and --fixed-pattern"
-        );
-    }
+    check_finite(&cap.frames)?;
     let truth_img = truth(&design, &scene)?;
-    let ext = match a.format {
-        FrameFormat::Tiff32 => "tiff",
-        FrameFormat::Png16 => "png",
-    };
     // everything computed: now write
-    ensure_dir(&a.out)?;
-    let mut shifts_csv = String::from("frame,file,dx_px,dy_px\n");
-    let mut clamped = 0usize;
-    for (k, (f, sh)) in cap.frames.iter().zip(&shifts).enumerate() {
-        let name = format!("frame_{k:02}.{ext}");
-        clamped += f.iter().filter(|v| !(0.0..=1.0).contains(*v)).count();
-        write_frame(&a.out.join(&name), f, a.format)?;
-        shifts_csv.push_str(&format!("{k},{name},{:.9},{:.9}\n", sh.dx_px, sh.dy_px));
-    }
-    write_text(&a.out.join("shifts.csv"), &shifts_csv)?;
-    aperture_io::images::write_png(
-        &a.out.join("truth.png"),
+    let clamped = write_capture(
+        a,
+        &cap.frames,
+        &shifts,
         &truth_img,
-        aperture_io::images::IntDepth::Sixteen,
-        0.0,
-        1.0,
+        pattern.as_ref().map(|p| &p.1),
     )?;
-    aperture_io::images::write_tiff_f32(&a.out.join("truth.tiff"), &truth_img)?;
-    if let (Some((_, p)), true) = (&pattern, a.write_flat_field) {
-        use super::simulate_options::stack;
-        aperture_io::arrays::write_npy3(&a.out.join("gain.npy"), &stack(&p.gain))?;
-        aperture_io::arrays::write_npy3(&a.out.join("offset.npy"), &stack(&p.offset))?;
-    }
     let clamped = if a.format == FrameFormat::Tiff32 {
         0
     } else {
@@ -200,40 +278,16 @@ pub fn simulate_cmd(a: &SimulateArgs) -> Result<()> {
     if a.json {
         crate::say!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
-        crate::say!(
-            "{} frames of {}×{} (scale {r}, cutoff {:.3} cycles/pixel, {} dB, σ = {:.3e}) written to {}",
-            cap.frames.len(),
-            design.lowres.0,
-            design.lowres.1,
-            design.cutoff_cyc_per_lowres_px.unwrap_or(0.0),
-            d.snr_db,
-            cap.noise_sigma,
-            a.out.display()
+        print_capture(
+            a,
+            &d,
+            &design,
+            &cap,
+            r,
+            &summary,
+            depth.as_ref(),
+            pattern.as_ref().map(|p| p.0),
         );
-        if let Some(z) = &depth {
-            crate::say!(
-                "depth {} … {} m in {} layer(s): parallax spread {:.3} px; shifts.csv for the reference distance {} m",
-                sig(z.near_m),
-                sig(z.far_m),
-                z.layers,
-                summary["depth"]["parallax_spread_px"]
-                    .as_f64()
-                    .unwrap_or(f64::NAN),
-                sig(z.reference_m)
-            );
-        }
-        if let Some((spec, _)) = &pattern {
-            crate::say!(
-                "fixed pattern: gain std {}, offset std {}{}",
-                spec.gain_std,
-                spec.offset_std,
-                if a.write_flat_field {
-                    " (flat field in gain.npy, offset.npy)"
-                } else {
-                    ""
-                }
-            );
-        }
     }
     Ok(())
 }
