@@ -21,26 +21,8 @@ pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
     write_text(path, &(serde_json::to_string_pretty(value)? + "\n"))
 }
 
-/// Formats a CSV from a header and rows of numbers.
-pub fn csv(header: &[String], rows: &[Vec<f64>]) -> String {
-    let mut s = header.join(",");
-    s.push('\n');
-    for r in rows {
-        let cells: Vec<String> = r.iter().map(|v| format!("{v:.10e}")).collect();
-        s.push_str(&cells.join(","));
-        s.push('\n');
-    }
-    s
-}
-
-/// Rounds for display in JSON summaries (keeps 10 significant digits).
-pub fn sig(v: f64) -> f64 {
-    if v == 0.0 || !v.is_finite() {
-        return v;
-    }
-    let d = 10f64.powi(9 - v.abs().log10().floor() as i32);
-    (v * d).round() / d
-}
+/// Rounding of JSON summaries, in one place: the workflows' own.
+pub use aperture_workflows::table::sig;
 
 /// Writes a line to stdout; when the reader has gone away (a closed pipe, as
 /// in `aperture report | head`) the program ends quietly instead of panicking.

@@ -21,8 +21,6 @@ mod validate;
 
 use crate::cli::{Cli, Command};
 use anyhow::Result;
-use aperture_io::design::Design;
-use serde_json::{json, Value};
 
 /// Runs the chosen command.
 pub fn run(cli: Cli) -> Result<()> {
@@ -59,27 +57,6 @@ pub fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
     }
-}
-
-/// The system of a design as JSON, with units in the keys.
-pub fn design_json(d: &Design) -> Value {
-    let s = &d.system;
-    let phase: Vec<Value> = s.pupil.phase.iter().map(|t| json!({ "kind": t.name(), "term": format!("{t:?}").chars().take(200).collect::<String>() })).collect();
-    json!({
-        "name": d.name,
-        "wavelengths_nm": s.spectrum.wavelengths_m.iter().map(|l| l * 1e9).collect::<Vec<_>>(),
-        "weights": s.spectrum.weights,
-        "reference_wavelength_nm": s.spectrum.reference_m * 1e9,
-        "focal_length_mm": s.focal_length_m * 1e3,
-        "f_number": s.f_number,
-        "pupil_diameter_mm": s.diameter_m() * 1e3,
-        "pupil_shape": s.pupil.aperture.name(),
-        "phase_terms": phase,
-        "pupil_samples": s.sampling.pupil_samples,
-        "padding": s.sampling.padding,
-        "cutoff_cyc_per_mm": s.cutoff_cyc_per_m() * 1e-3,
-        "detector": s.detector.map(|dt| json!({"pixel_pitch_um": dt.pixel_pitch_m * 1e6, "fill_factor": dt.fill_factor, "nyquist_cyc_per_mm": dt.nyquist_cyc_per_m() * 1e-3})),
-    })
 }
 
 /// Prints warnings on stderr.

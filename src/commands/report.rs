@@ -5,12 +5,14 @@
 //! in `report.json` and every figure's data in a CSV.
 
 use super::report_page::{build_page, DesignResult};
-use super::{psf, through_focus};
 use crate::cli::ReportArgs;
 use crate::output::{ensure_dir, write_json, write_text};
 use anyhow::Result;
 use aperture::through_focus::linspace;
 use aperture_io::design::{parse, Design};
+use aperture_workflows::multiaperture::{analyze, AnalysisSpec};
+use aperture_workflows::psf::{psf, PsfSpec};
+use aperture_workflows::through_focus::{through_focus, ThroughFocusSpec};
 
 /// The embedded default designs: a clear f/2 lens, the same lens with a cubic
 /// mask, and with a logarithmic asphere.
@@ -106,17 +108,25 @@ pub fn run(a: &ReportArgs, max_memory_gb: f64, quiet: bool) -> Result<()> {
     let mut results = Vec::new();
     for (d, fname) in designs.iter().zip(&names) {
         bar.set_message(format!("PSF and MTF of {}", d.name));
-        let p = psf::compute(d, max_memory_gb)?;
+        let p = psf(&PsfSpec {
+            design: d.clone(),
+            max_memory_gb,
+        })?;
         bar.inc(1);
         bar.set_message(format!("through focus of {}", d.name));
-        let (tf, tf_csv, tf_summary) = through_focus::compute(d, &w20, max_memory_gb)?;
+        let t = through_focus(&ThroughFocusSpec {
+            design: d.clone(),
+            w20_waves: w20.clone(),
+            max_memory_gb,
+        })?;
+        let (tf_csv, tf_summary) = (t.csv(), serde_json::to_value(&t.summary)?);
         bar.inc(1);
-        let mtf_csv = psf::mtf_csv(d, &p.mtf);
+        let mtf_csv = p.mtf_csv();
         results.push(DesignResult {
             design: d.clone(),
             file_name: fname.clone(),
             psf: p,
-            tf,
+            tf: t.tf,
             tf_csv,
             tf_summary,
             mtf_csv,
@@ -125,7 +135,7 @@ pub fn run(a: &ReportArgs, max_memory_gb: f64, quiet: bool) -> Result<()> {
     let mut analyses = Vec::new();
     for m in &arrays {
         bar.set_message(format!("multiaperture analysis of {}", m.name));
-        analyses.push((m.clone(), super::multiaperture::compute(m)?));
+        analyses.push((m.clone(), analyze(&AnalysisSpec { design: m.clone() })?));
         bar.inc(1);
     }
     bar.set_message("EDOF study: restored quality against distance");

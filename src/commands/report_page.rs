@@ -1,7 +1,5 @@
 //! Assembles the report page, its JSON and its side files from computed results.
 
-use super::multiaperture::Analysis;
-use super::psf::PsfResult;
 use super::report_edof::{worst, EdofStudy};
 use aperture::analytic::circular_mtf;
 use aperture::dof::{depth_of_focus_m, dof_limits, hyperfocal_m};
@@ -11,6 +9,8 @@ use aperture_io::multiaperture::MultiapertureDesign;
 use aperture_report::html::{render, Block, Page, Section};
 use aperture_report::image_map::{colorbar_png, log_png};
 use aperture_report::plots::{line_chart_svg, Chart, Marker, Series};
+use aperture_workflows::multiaperture::Analysis;
+use aperture_workflows::psf::PsfResult;
 use serde_json::{json, Value};
 
 /// Everything computed for one design.
@@ -568,6 +568,12 @@ pub fn build_page(
             let fname = crate::output::file_safe(&d.name);
             let sys = &d.system;
             let lim = sys.single_aperture_aliasing_limit();
+            let u = an.u();
+            let plain: Vec<_> = an.mse.iter().map(|m| m.plain).collect();
+            let aliased: Vec<_> = an.mse.iter().map(|m| m.aliased).collect();
+            let stf_array: Vec<f64> = an.stf.iter().map(|r| r.stf_array).collect();
+            let stf_single: Vec<f64> = an.stf.iter().map(|r| r.stf_single).collect();
+            let sm = serde_json::to_value(&an.summary).map_err(|e| e.to_string())?;
             let markers = vec![
                 Marker {
                     label: format!("single-aperture aliasing limit 1/(2Δ) = {lim:.4}"),
@@ -578,12 +584,7 @@ pub fn build_page(
                     x: sys.optical_cutoff(),
                 },
             ];
-            let pts = |v: &[f64]| {
-                an.u.iter()
-                    .copied()
-                    .zip(v.iter().copied())
-                    .collect::<Vec<_>>()
-            };
+            let pts = |v: &[f64]| u.iter().copied().zip(v.iter().copied()).collect::<Vec<_>>();
             let stf_chart = Chart {
                 title: format!("{}: system transfer function", d.name),
                 x_label: "u (units of 1/(λ f/#))".into(),
@@ -591,12 +592,12 @@ pub fn build_page(
                 series: vec![
                     Series {
                         label: format!("array (K = {})", sys.aperture_count()),
-                        points: pts(&an.stf.0),
+                        points: pts(&stf_array),
                         dashed: false,
                     },
                     Series {
                         label: "single aperture".into(),
-                        points: pts(&an.stf.1),
+                        points: pts(&stf_single),
                         dashed: false,
                     },
                 ],
@@ -615,22 +616,22 @@ pub fn build_page(
                 series: vec![
                     Series {
                         label: "array".into(),
-                        points: pts(&col(&|r| r.mse_array, &an.plain)),
+                        points: pts(&col(&|r| r.mse_array, &plain)),
                         dashed: false,
                     },
                     Series {
                         label: "single".into(),
-                        points: pts(&col(&|r| r.mse_reference, &an.plain)),
+                        points: pts(&col(&|r| r.mse_reference, &plain)),
                         dashed: false,
                     },
                     Series {
                         label: "array, with aliasing".into(),
-                        points: pts(&col(&|r| r.mse_array, &an.aliased)),
+                        points: pts(&col(&|r| r.mse_array, &aliased)),
                         dashed: false,
                     },
                     Series {
                         label: "single, with aliasing".into(),
-                        points: pts(&col(&|r| r.mse_reference, &an.aliased)),
+                        points: pts(&col(&|r| r.mse_reference, &aliased)),
                         dashed: false,
                     },
                 ],
@@ -645,12 +646,12 @@ pub fn build_page(
                 series: vec![
                     Series {
                         label: "without aliasing".into(),
-                        points: pts(&col(&|r| r.excess_noise_factor, &an.plain)),
+                        points: pts(&col(&|r| r.excess_noise_factor, &plain)),
                         dashed: false,
                     },
                     Series {
                         label: "with aliasing".into(),
-                        points: pts(&col(&|r| r.excess_noise_factor, &an.aliased)),
+                        points: pts(&col(&|r| r.excess_noise_factor, &aliased)),
                         dashed: false,
                     },
                 ],
@@ -659,8 +660,8 @@ pub fn build_page(
                 y_range: None,
             };
             let (stf_file, mse_file) = (format!("stf_{fname}.csv"), format!("mse_{fname}.csv"));
-            files.push((stf_file.clone(), an.stf_csv.clone().into_bytes()));
-            files.push((mse_file.clone(), an.mse_csv.clone().into_bytes()));
+            files.push((stf_file.clone(), an.stf_csv().into_bytes()));
+            files.push((mse_file.clone(), an.mse_csv().into_bytes()));
             blocks.push(Block::Row(vec![
                 Block::Figure {
                     svg: line_chart_svg(&stf_chart, 520, 340)?,
@@ -678,7 +679,6 @@ pub fn build_page(
                     data_file: Some(mse_file),
                 },
             ]));
-            let sm = &an.summary;
             let g = |v: &Value| v.as_f64().map(f4).unwrap_or_else(|| "—".into());
             rows.push(vec![
                 d.name.clone(),
@@ -695,7 +695,7 @@ pub fn build_page(
                 g(&sm["fraction_of_aliasing_band_with_mse_below_0_1_sf"]),
                 g(&sm["aliased_mse_crossover"]["of_cutoff"]),
             ]);
-            ma_json.push(sm.clone());
+            ma_json.push(sm);
         }
         blocks.push(Block::Table {
             header: [
@@ -729,7 +729,7 @@ pub fn build_page(
     }
     for r in results {
         json_designs.push(
-            json!({ "name": r.design.name, "psf": r.psf.summary, "through_focus": r.tf_summary }),
+            json!({ "name": r.design.name, "psf": serde_json::to_value(&r.psf.summary).map_err(|e| e.to_string())?, "through_focus": r.tf_summary }),
         );
     }
     let mut json = json!({ "designs": json_designs, "depth_of_field": dof_json, "verdict": verdict_json, "w20_planes_waves": results[0].tf.w20_waves, "multiaperture": ma_json, "edof": edof_json, "edof_stopped_f_number": edof.stopped_f_number });

@@ -103,6 +103,40 @@ fn bounds(chart: &Chart) -> (f64, f64, f64, f64) {
     }
 }
 
+/// The label of a tick on a logarithmic axis: a decade 10^k prints as `1e{k}`
+/// (as plain `0.01` … `1000` for −2 ≤ k ≤ 3), any other tick with at most
+/// three significant digits (`2e-5`, `0.5`, `20`). Values an ulp or so off
+/// a round number (9.999999999e-5, the floating-point decade) print as that
+/// round number.
+pub fn log_tick_label(v: f64) -> String {
+    if !(v.is_finite() && v > 0.0) {
+        return format!("{v}");
+    }
+    let mut k = v.log10().floor() as i32;
+    // mantissa in [1, 10), rounded to three significant digits
+    let mut m = (v / 10f64.powi(k) * 100.0).round() / 100.0;
+    if m >= 10.0 {
+        m /= 10.0;
+        k += 1;
+    }
+    let digits = format!("{m}");
+    if (-2..=3).contains(&k) {
+        // plain decimal: shift the mantissa's digits by k places
+        let (int, frac) = digits.split_once('.').unwrap_or((digits.as_str(), ""));
+        let all = format!("{int}{frac}");
+        let point = 1 + k; // position of the decimal point in `all`
+        if point <= 0 {
+            format!("0.{}{all}", "0".repeat((-point) as usize))
+        } else if point as usize >= all.len() {
+            format!("{all}{}", "0".repeat(point as usize - all.len()))
+        } else {
+            format!("{}.{}", &all[..point as usize], &all[point as usize..])
+        }
+    } else {
+        format!("{digits}e{k}")
+    }
+}
+
 fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     chart: &Chart,
@@ -149,14 +183,22 @@ where
     macro_rules! body {
         ($ctx:expr) => {{
             let mut ctx = $ctx;
-            ctx.configure_mesh()
-                .x_desc(chart.x_label.as_str())
+            let tick = |v: &f64| log_tick_label(*v);
+            let mut mesh = ctx.configure_mesh();
+            mesh.x_desc(chart.x_label.as_str())
                 .y_desc(chart.y_label.as_str())
                 .label_style(("sans-serif", 12))
                 .axis_desc_style(("sans-serif", 13))
-                .light_line_style(WHITE.mix(0.0))
-                .draw()
-                .map_err(e)?;
+                .light_line_style(WHITE.mix(0.0));
+            // log axes: ticks are powers of ten computed in floating point
+            // (9.999999999e-5); print them as the decades they are
+            if chart.log_y {
+                mesh.y_label_formatter(&tick);
+            }
+            if log_x {
+                mesh.x_label_formatter(&tick);
+            }
+            mesh.draw().map_err(e)?;
             for (i, s) in chart.series.iter().enumerate() {
                 let st = style(i, s);
                 let pts: Vec<(f64, f64)> = s
@@ -245,6 +287,46 @@ pub fn line_chart_log_x_svg(chart: &Chart, width: u32, height: u32) -> ReportRes
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn log_ticks_print_as_decades() {
+        assert_eq!(log_tick_label(9.999999999e-5), "1e-4");
+        assert_eq!(log_tick_label(9.99999999e-6), "1e-5");
+        assert_eq!(log_tick_label(1e-5), "1e-5");
+        assert_eq!(log_tick_label(1.0000000002e-7), "1e-7");
+        assert_eq!(log_tick_label(2e-5), "2e-5");
+        assert_eq!(log_tick_label(0.01), "0.01");
+        assert_eq!(log_tick_label(0.09999999999), "0.1");
+        assert_eq!(log_tick_label(0.5), "0.5");
+        assert_eq!(log_tick_label(1.0), "1");
+        assert_eq!(log_tick_label(20.000000001), "20");
+        assert_eq!(log_tick_label(999.9999999), "1000");
+        assert_eq!(log_tick_label(1e4), "1e4");
+        assert_eq!(log_tick_label(2.5e6), "2.5e6");
+    }
+
+    #[test]
+    fn log_axis_svg_has_no_float_noise() {
+        let chart = Chart {
+            title: "on axis".into(),
+            x_label: "W20".into(),
+            y_label: "I".into(),
+            series: vec![Series {
+                label: "s".into(),
+                points: (0..40)
+                    .map(|k| (k as f64, 10f64.powf(-6.0 + k as f64 / 8.0)))
+                    .collect(),
+                dashed: false,
+            }],
+            markers: vec![],
+            log_y: true,
+            y_range: None,
+        };
+        let svg = line_chart_svg(&chart, 640, 400).unwrap();
+        assert!(!svg.contains("99999"), "float noise in a tick label");
+        // plotters writes each label on a line of its own inside <text>
+        assert!(svg.contains("\n1e-5\n"), "no decade label");
+    }
 
     #[test]
     fn renders_text_and_paths() {

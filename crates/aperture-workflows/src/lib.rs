@@ -11,10 +11,21 @@
 //! Modules in data-flow order:
 //! - [`error`]: the one error type of the workflows, with data.
 //! - [`progress`]: how a long workflow reports its progress.
+//! - [`table`]: CSV rows from typed row structs, and the rounding of summaries.
+//! - [`design_summary`]: the system of a design as the summaries name it.
+//! - [`psf`]: PSF, MTF and metrics of a design at focus.
+//! - [`through_focus`]: the PSF stack over defocus, Strehl and MTF per plane.
+//! - [`multiaperture`]: a lenslet array against the single aperture (STF,
+//!   Wiener MSE, crossings, depth of field).
 #![deny(missing_docs)]
 
+pub mod design_summary;
 pub mod error;
+pub mod multiaperture;
 pub mod progress;
+pub mod psf;
+pub mod table;
+pub mod through_focus;
 
 pub use error::{WorkflowError, WorkflowResult};
 pub use progress::{Progress, Silent};
