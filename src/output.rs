@@ -45,21 +45,5 @@ macro_rules! say {
     ($($arg:tt)*) => { $crate::output::say_line(format_args!($($arg)*)) };
 }
 
-/// A name reduced to letters, digits, `-` and `_`, safe as part of a file name.
-pub fn file_safe(name: &str) -> String {
-    let s: String = name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if s.is_empty() {
-        "design".into()
-    } else {
-        s
-    }
-}
+/// File-safe names, in one place: the report's own.
+pub use aperture_report::results::file_safe;

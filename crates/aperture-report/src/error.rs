@@ -23,9 +23,23 @@ pub enum ReportError {
         /// What the encoder reported.
         reason: String,
     },
+    /// A section's entry of `report.json` could not be serialised.
+    #[error("serialising the report.json entry {key:?}: {reason}")]
+    Json {
+        /// The entry's key.
+        key: String,
+        /// What serde reported.
+        reason: String,
+    },
+    /// The report was asked for with no imaging design.
+    #[error("the report needs at least one imaging design (a file with [optics] and [pupil]) besides any multiaperture design")]
+    NoImagingDesign,
     /// A workflow behind a section failed.
     #[error(transparent)]
     Workflow(#[from] aperture_workflows::WorkflowError),
+    /// A design could not be read or validated.
+    #[error(transparent)]
+    Io(#[from] aperture_io::IoError),
     /// The core library refused an input.
     #[error(transparent)]
     Core(#[from] aperture::Error),

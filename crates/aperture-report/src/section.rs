@@ -16,8 +16,51 @@ pub struct ReportSection {
     /// Lines printed on the console.
     pub console: Vec<String>,
     /// Key and value in `report.json` (the value serialised from the
-    /// section's typed result).
+    /// section's typed result). An empty key: the section has no entry of
+    /// its own (its numbers are in another section's entry); see
+    /// [`ReportSection::without_json`].
     pub json: (String, Value),
     /// Id of the section it follows (`None`: the end of the page).
     pub after: Option<&'static str>,
+}
+
+impl ReportSection {
+    /// A section with no entry of its own in `report.json`.
+    pub fn without_json(section: Section, files: Vec<(String, Vec<u8>)>) -> Self {
+        ReportSection {
+            section,
+            files,
+            console: Vec::new(),
+            json: (String::new(), Value::Null),
+            after: None,
+        }
+    }
+
+    /// A section whose entry in `report.json` is `key: value`.
+    ///
+    /// # Errors
+    /// A value that serde cannot represent as JSON (a map with non-string keys).
+    pub fn with_json<T: serde::Serialize>(
+        section: Section,
+        files: Vec<(String, Vec<u8>)>,
+        key: &str,
+        value: &T,
+    ) -> crate::ReportResult<Self> {
+        let value = serde_json::to_value(value).map_err(|e| crate::ReportError::Json {
+            key: key.to_string(),
+            reason: e.to_string(),
+        })?;
+        Ok(ReportSection {
+            section,
+            files,
+            console: Vec::new(),
+            json: (key.to_string(), value),
+            after: None,
+        })
+    }
+
+    /// Whether the section has an entry of its own in `report.json`.
+    pub fn has_json(&self) -> bool {
+        !self.json.0.is_empty()
+    }
 }

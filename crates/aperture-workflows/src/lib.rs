@@ -17,6 +17,8 @@
 //! - [`through_focus`]: the PSF stack over defocus, Strehl and MTF per plane.
 //! - [`multiaperture`]: a lenslet array against the single aperture (STF,
 //!   Wiener MSE, crossings, depth of field).
+//! - [`report_edof`]: the architect's report's EDOF study (restored quality
+//!   against distance, one filter per design, the stopped-down lens).
 #![deny(missing_docs)]
 
 pub mod design_summary;
@@ -24,6 +26,7 @@ pub mod error;
 pub mod multiaperture;
 pub mod progress;
 pub mod psf;
+pub mod report_edof;
 pub mod table;
 pub mod through_focus;
 

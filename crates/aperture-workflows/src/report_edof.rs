@@ -1,44 +1,103 @@
-//! The EDOF part of the report: restored quality against object distance for
-//! each design, with one mid-range Wiener filter per design (the digital-EDOF
-//! premise), beside the clear lens stopped down to cover the same range.
+//! The architect's report's own EDOF study: restored quality against object
+//! distance for each design, with one mid-range Wiener filter per design (the
+//! digital-EDOF premise), beside the clear lens stopped down to cover the
+//! same range geometrically (C = Airy diameter at the design f-number). Whether
+//! coding beats stopping down depends on the light level (Cossairt, Gupta &
+//! Nayar, IEEE TIP 2013). Built on `aperture::edof::study`.
 
-use anyhow::Result;
+use crate::{WorkflowError, WorkflowResult};
 use aperture::dof::object_distance_for_w20_m;
 use aperture::edof::study::{
-    restored_quality, stopped_down_f_number, stopped_down_quality, worst_case, QualityRow,
-    StudyCamera,
+    restored_quality, stopped_down_f_number, stopped_down_quality, worst_case, DetectorPixel,
+    QualityRow, StudyCamera, MIN_BOX_PADDING,
 };
 use aperture::imaging::formation::FocusedLens;
 use aperture::imaging::targets::siemens_star;
 use aperture::noise::NoiseModel;
 use aperture::pupil::Pupil;
+use aperture::system::System;
 use aperture_io::design::Design;
 
 /// Focus distance of the study (m); the object range spans W20 = +2 … −2 waves about it.
 pub const FOCUS_M: f64 = 2.0;
-/// Scene side (samples) and noise of the study.
+/// Scene side (samples).
 pub const SCENE: usize = 128;
 /// Full well (e⁻), read noise (e⁻), bits, seed.
 pub const NOISE: (f64, f64, u32, u64) = (20_000.0, 3.0, 12, 1);
 
+/// Why a design's curve was not computed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CurveSkipped {
+    /// The study is monochromatic.
+    #[error("polychromatic designs are not in the study yet")]
+    Polychromatic,
+    /// The design does not share the first design's scene grid.
+    #[error("the study compares designs on one scene grid: same f-number, wavelength and pixels (detector, or padding without one) as the first design")]
+    DifferentGrid,
+    /// The study itself failed.
+    #[error(transparent)]
+    Failed(#[from] WorkflowError),
+}
+
 /// One design's curve, or why it was not computed.
+#[derive(Debug)]
 pub struct EdofCurve {
+    /// Design name (or `clear stopped to f/N`).
     pub name: String,
-    pub rows: Result<Vec<QualityRow>, String>,
+    /// Restored quality at each distance.
+    pub rows: Result<Vec<QualityRow>, CurveSkipped>,
+}
+
+impl EdofCurve {
+    /// Worst PSNR and SSIM of the curve.
+    pub fn worst(&self) -> Option<(f64, f64)> {
+        self.rows.as_ref().ok().and_then(|r| worst_case(r))
+    }
 }
 
 /// The whole study.
+#[derive(Debug)]
 pub struct EdofStudy {
+    /// The curves, the designs' first, then the stopped-down clear lens.
     pub curves: Vec<EdofCurve>,
+    /// f-number of the stopped-down clear lens, when one covers the range.
     pub stopped_f_number: Option<f64>,
+    /// Pupil samples of the study.
     pub pupil_samples: usize,
     /// How a pixel of the study samples the image, in words.
     pub pixel_note: String,
 }
 
+/// The pixels of the study for a system: the design's `[detector]` pixels
+/// (box pixels of its pitch, padding Q = λN/p) when it has one, else point
+/// samples at λN/Q, as in `aperture edof`.
+///
+/// # Errors
+/// A pitch outside λN/16 … λN/`MIN_BOX_PADDING`.
+pub fn study_pixels(sys: &System) -> WorkflowResult<(f64, DetectorPixel)> {
+    match &sys.detector {
+        Some(d) => {
+            let lambda_n = sys.spectrum.reference_m * sys.f_number;
+            let q = lambda_n / d.pixel_pitch_m;
+            if !(MIN_BOX_PADDING..=16.0).contains(&q) {
+                return Err(WorkflowError::invalid(
+                    "detector.pixel_pitch_um",
+                    crate::table::sig(d.pixel_pitch_m * 1e6),
+                    format!("the EDOF study takes pixels from λ·N/16 = {:.4} µm to 10·λ·N = {:.3} µm at this lens; change the pitch or remove [detector] to point-sample at λ·N/Q", lambda_n / 16.0 * 1e6, lambda_n / MIN_BOX_PADDING * 1e6),
+                ));
+            }
+            let pixel = DetectorPixel::Box {
+                fill_factor: d.fill_factor,
+            };
+            Ok((q, pixel))
+        }
+        None => Ok((sys.sampling.padding, DetectorPixel::Point)),
+    }
+}
+
 /// The pixel model of `c` in words, for the page.
 fn pixel_note(c: &StudyCamera) -> String {
-    use aperture::edof::study::DetectorPixel;
     let p_um = c.sample_m() * 1e6;
     match c.pixel {
         DetectorPixel::Point => format!("pixel = a point sample of the optical image every {p_um:.3} µm (λN/Q; no [detector])"),
@@ -46,7 +105,7 @@ fn pixel_note(c: &StudyCamera) -> String {
     }
 }
 
-fn camera(d: &Design) -> Result<StudyCamera> {
+fn camera(d: &Design) -> WorkflowResult<StudyCamera> {
     let s = &d.system;
     let lens = FocusedLens::new(
         s.focal_length_m,
@@ -55,20 +114,19 @@ fn camera(d: &Design) -> Result<StudyCamera> {
         s.spectrum.reference_m,
     );
     let noise = NoiseModel::new(NOISE.0, NOISE.1, NOISE.2, NOISE.3)?;
-    // the design's [detector] pixels when it has one, as in `aperture edof`
-    let (padding, pixel) = super::edof::study_pixels(s)?;
-    Ok(StudyCamera::new(
-        lens,
-        s.sampling.pupil_samples.clamp(128, 256),
-        padding,
-        noise,
-    )
-    .with_pixel(pixel))
+    let (padding, pixel) = study_pixels(s)?;
+    let samples = s.sampling.pupil_samples.clamp(128, 256);
+    Ok(StudyCamera::new(lens, samples, padding, noise).with_pixel(pixel))
 }
 
 /// Runs the study on the designs (monochromatic ones; the first sets the scene grid).
-pub fn run(designs: &[Design]) -> Result<EdofStudy> {
-    let first = &designs[0];
+///
+/// # Errors
+/// No design, or the first design's camera or scene refused by the core.
+pub fn run(designs: &[Design]) -> WorkflowResult<EdofStudy> {
+    let first = designs
+        .first()
+        .ok_or_else(|| WorkflowError::invalid("designs", 0, "give at least one design"))?;
     let cam0 = camera(first)?;
     let s0 = &first.system;
     let lam = s0.spectrum.reference_m;
@@ -83,12 +141,12 @@ pub fn run(designs: &[Design]) -> Result<EdofStudy> {
     let mut curves = Vec::new();
     for d in designs {
         let rows = if !d.system.spectrum.is_mono() {
-            Err("polychromatic designs are not in the study yet".to_string())
+            Err(CurveSkipped::Polychromatic)
         } else if (d.system.f_number - s0.f_number).abs() > 1e-12
             || d.system.spectrum.reference_m != lam
             || camera(d).map(|c| (c.padding, c.pixel)).ok() != Some((cam0.padding, cam0.pixel))
         {
-            Err("the study compares designs on one scene grid: same f-number, wavelength and pixels (detector, or padding without one) as the first design".to_string())
+            Err(CurveSkipped::DifferentGrid)
         } else {
             camera(d)
                 .and_then(|c| {
@@ -100,7 +158,7 @@ pub fn run(designs: &[Design]) -> Result<EdofStudy> {
                         FOCUS_M,
                     )?)
                 })
-                .map_err(|e| e.to_string())
+                .map_err(CurveSkipped::from)
         };
         curves.push(EdofCurve {
             name: d.name.clone(),
@@ -116,7 +174,7 @@ pub fn run(designs: &[Design]) -> Result<EdofStudy> {
     let stopped = stopped_down_f_number(&cam0, near, far, coc).ok();
     if let Some(n) = stopped {
         let rows = stopped_down_quality(&cam0, &Pupil::circle(), n, &scene, &distances, FOCUS_M)
-            .map_err(|e| e.to_string());
+            .map_err(|e| CurveSkipped::Failed(e.into()));
         curves.push(EdofCurve {
             name: format!("clear stopped to f/{n:.1}"),
             rows,
@@ -128,9 +186,4 @@ pub fn run(designs: &[Design]) -> Result<EdofStudy> {
         pupil_samples: cam0.pupil_samples,
         pixel_note: pixel_note(&cam0),
     })
-}
-
-/// Worst PSNR and SSIM of a curve.
-pub fn worst(c: &EdofCurve) -> Option<(f64, f64)> {
-    c.rows.as_ref().ok().and_then(|r| worst_case(r))
 }

@@ -1,16 +1,18 @@
 //! The report's aperture-scaling section (Brady §10.3–10.4.1): resolvable
 //! spots per axis against lens scale, ideal and under Lohmann's empirical
 //! f/# ∝ F^(1/3) rule, with every design and lenslet array placed on it.
-//! Model and conventions: [`aperture::scaling`].
+//! Model and conventions: [`aperture::scaling`]. (Its `report.json` entry,
+//! `aperture_scaling`, is still built with `json!`.)
 
-use super::report_page::ExtraSection;
+use crate::html::{Block, Section};
+use crate::plots::{line_chart_log_x_svg, Chart, Series};
+use crate::section::ReportSection;
+use crate::ReportResult;
 use aperture::scaling::{
     place_array, place_design, scaling_curve, ArrayDesign, LensDesign, ScalingModel,
 };
 use aperture_io::design::Design;
 use aperture_io::multiaperture::MultiapertureDesign;
-use aperture_report::html::{Block, Section};
-use aperture_report::plots::{line_chart_log_x_svg, Chart, Series};
 use serde_json::json;
 
 /// Field width over focal length used for every design (about a 28° full
@@ -18,7 +20,10 @@ use serde_json::json;
 pub const FIELD_RATIO: f64 = 0.5;
 
 /// The section and its data.
-pub fn section(designs: &[Design], arrays: &[MultiapertureDesign]) -> Result<ExtraSection, String> {
+///
+/// # Errors
+/// A design the scaling model refuses, drawing the chart.
+pub fn section(designs: &[Design], arrays: &[MultiapertureDesign]) -> ReportResult<ReportSection> {
     let lam = designs
         .first()
         .map_or(550e-9, |d| d.system.spectrum.reference_m);
@@ -28,7 +33,7 @@ pub fn section(designs: &[Design], arrays: &[MultiapertureDesign]) -> Result<Ext
         ..ScalingModel::default()
     };
     let rule = model.rule;
-    let curve = scaling_curve(&model, 1e-3, 1.0, 61).map_err(|e| e.to_string())?;
+    let curve = scaling_curve(&model, 1e-3, 1.0, 61)?;
     let mut csv = String::from(
         "focal_length_m,field_width_m,ideal_f_number,ideal_spots_per_axis,lohmann_f_number,lohmann_spots_per_axis\n",
     );
@@ -72,7 +77,7 @@ pub fn section(designs: &[Design], arrays: &[MultiapertureDesign]) -> Result<Ext
             wavelength_m: s.spectrum.reference_m,
             pixel_pitch_m: s.detector.map(|dt| dt.pixel_pitch_m),
         };
-        let p = place_design(&ld, &rule).map_err(|e| e.to_string())?;
+        let p = place_design(&ld, &rule)?;
         series.push(Series {
             label: d.name.clone(),
             // a vertical mark spanning a factor two around the design's spots
@@ -119,7 +124,7 @@ pub fn section(designs: &[Design], arrays: &[MultiapertureDesign]) -> Result<Ext
                 apertures: k,
                 superresolution_factor: (k as f64).sqrt(),
             };
-            let p = place_array(&ad, &rule).map_err(|e| e.to_string())?;
+            let p = place_array(&ad, &rule)?;
             rows.push(vec![
                 format!("{} ({k} lenslets at M = {})", a.name, sys.magnification()),
                 format!("{:.1}", p.camera_length_m * 1e3),
@@ -178,7 +183,7 @@ pub fn section(designs: &[Design], arrays: &[MultiapertureDesign]) -> Result<Ext
             rows,
         },
     ];
-    Ok(ExtraSection {
+    Ok(ReportSection {
         section: Section {
             id: "scaling".into(),
             title: "Aperture scaling".into(),

@@ -4,11 +4,13 @@
 //! from the through-focus stack) and the on-axis intensity against W20 with
 //! its max/min ratio over the range.
 
-use super::report_page::{DesignResult, ExtraSection};
-use aperture_report::html::{Block, Section};
-use aperture_report::image_map::log_png;
-use aperture_report::plots::{line_chart_svg, Chart, Series};
-use serde_json::json;
+use crate::html::{Block, Section};
+use crate::image_map::log_png;
+use crate::plots::{line_chart_svg, Chart, Series};
+use crate::results::DesignResult;
+use crate::section::ReportSection;
+use crate::ReportResult;
+use serde::Serialize;
 
 /// Decades of the log images.
 const DECADES: f64 = 4.0;
@@ -17,9 +19,24 @@ const DECADES: f64 = 4.0;
 /// the ±1.5-wave local-focus range of the embedded log-asphere design.
 pub const ON_AXIS_HALF_RANGE_WAVES: f64 = 1.5;
 
+/// One design's entry of `psf_against_defocus` in `report.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct OnAxisEntry {
+    /// Design name.
+    pub name: String,
+    /// Largest on-axis intensity over |W20| ≤ the half range.
+    pub on_axis_max: f64,
+    /// Smallest.
+    pub on_axis_min: f64,
+    /// Their ratio (`null` when the minimum is zero).
+    pub max_over_min: Option<f64>,
+    /// The half range, waves.
+    pub half_range_waves: f64,
+}
+
 /// Half-width of the shown window in samples: 16 λN or the PSF grid.
 fn half_width(r: &DesignResult) -> usize {
-    let g = &r.tf.grid;
+    let g = &r.focus.tf.grid;
     let lam_n = r.psf.psf.reference_wavelength_m * r.psf.psf.f_number;
     ((16.0 * lam_n / g.dx).ceil() as usize)
         .min(g.cols / 2)
@@ -27,19 +44,22 @@ fn half_width(r: &DesignResult) -> usize {
 }
 
 /// The section.
-pub fn section(results: &[DesignResult]) -> Result<ExtraSection, String> {
+///
+/// # Errors
+/// Encoding an image, drawing the chart, serialising the entries.
+pub fn section(results: &[DesignResult]) -> ReportResult<ReportSection> {
     let mut files = Vec::new();
     let mut blocks = vec![Block::Text(format!(
         "Each row of an x–z image is the PSF's row through the axis at one defocus plane (W20 from {:+.1} to {:+.1} waves, top to bottom; W20 = Δz/(8N²), positive for nearer objects), log10 over {DECADES} decades below the image's peak, ±16 λN wide. The on-axis intensity is the PSF's value at the chief-ray point relative to the aberration-free peak of the same pupil amplitude (the Strehl ratio of each plane). A clear lens's on-axis intensity falls to zero at W20 = ±1 wave; an EDOF pupil trades peak for constancy (compare max/min over |W20| ≤ {ON_AXIS_HALF_RANGE_WAVES} waves).",
-        results[0].tf.w20_waves.first().copied().unwrap_or(0.0),
-        results[0].tf.w20_waves.last().copied().unwrap_or(0.0),
+        results[0].focus.tf.w20_waves.first().copied().unwrap_or(0.0),
+        results[0].focus.tf.w20_waves.last().copied().unwrap_or(0.0),
     ))];
     let mut series = Vec::new();
     let mut rows = Vec::new();
     let mut json_rows = Vec::new();
     let mut csv = String::from("design,w20_waves,on_axis_relative\n");
     for r in results {
-        let tf = &r.tf;
+        let tf = &r.focus.tf;
         let m = tf.grid.cols;
         let plane = m * m;
         let planes = tf.w20_waves.len();
@@ -121,7 +141,13 @@ pub fn section(results: &[DesignResult]) -> Result<ExtraSection, String> {
                 "∞".into()
             },
         ]);
-        json_rows.push(json!({ "name": r.design.name, "on_axis_max": max, "on_axis_min": min, "max_over_min": if ratio.is_finite() { json!(ratio) } else { json!(null) }, "half_range_waves": ON_AXIS_HALF_RANGE_WAVES }));
+        json_rows.push(OnAxisEntry {
+            name: r.design.name.clone(),
+            on_axis_max: max,
+            on_axis_min: min,
+            max_over_min: ratio.is_finite().then_some(ratio),
+            half_range_waves: ON_AXIS_HALF_RANGE_WAVES,
+        });
         series.push(Series {
             label: r.design.name.clone(),
             points: pts,
@@ -155,15 +181,12 @@ pub fn section(results: &[DesignResult]) -> Result<ExtraSection, String> {
         rows,
     });
     files.push(("on_axis.csv".into(), csv.into_bytes()));
-    Ok(ExtraSection {
-        section: Section {
-            id: "psf-defocus".into(),
-            title: "PSF against defocus and the x–z cross section".into(),
-            blocks,
-        },
-        files,
-        console: Vec::new(),
-        json: ("psf_against_defocus".into(), json!(json_rows)),
-        after: Some("through-focus"),
-    })
+    let section = Section {
+        id: "psf-defocus".into(),
+        title: "PSF against defocus and the x–z cross section".into(),
+        blocks,
+    };
+    let mut out = ReportSection::with_json(section, files, "psf_against_defocus", &json_rows)?;
+    out.after = Some("through-focus");
+    Ok(out)
 }

@@ -1,0 +1,191 @@
+//! The report as one library call: which workflows run for which designs
+//! (PSF and through focus of every imaging design, the analysis of every
+//! lenslet array, the EDOF study), then every section in page order.
+//! [`build_report`] builds it from designs without the command line; the
+//! embedded defaults are [`ReportSpec::embedded_defaults`].
+
+use crate::page::{assemble, Report};
+use crate::results::{file_safe_unique, DesignResult};
+use crate::section::ReportSection;
+use crate::sections;
+use crate::{ReportError, ReportResult};
+use aperture::through_focus::linspace;
+use aperture_io::design::Design;
+use aperture_io::multiaperture::MultiapertureDesign;
+use aperture_workflows::multiaperture::{analyze, AnalysisSpec};
+use aperture_workflows::psf::{psf, PsfSpec};
+use aperture_workflows::through_focus::{through_focus, ThroughFocusSpec};
+use aperture_workflows::{report_edof, Progress};
+use serde_json::Value;
+
+/// The embedded default designs: a clear f/2 lens, the same lens with a cubic
+/// mask, and with a logarithmic asphere.
+pub const DEFAULT_DESIGNS: [(&str, &str); 3] = [
+    ("clear_f2", include_str!("../../../examples/clear_f2.toml")),
+    ("cubic_f2", include_str!("../../../examples/cubic_f2.toml")),
+    (
+        "log_asphere_f2",
+        include_str!("../../../examples/log_asphere_f2.toml"),
+    ),
+];
+
+/// The embedded default lenslet array: 4×4 TOMBO at M = 0.25 (Brady §10.4, case a).
+pub const DEFAULT_MULTIAPERTURE: (&str, &str) = (
+    "tombo_4x4_case_a",
+    include_str!("../../../examples/tombo_analysis_a.toml"),
+);
+
+/// Defocus planes of the through-focus part: W20 from, to (waves), count.
+pub const W20_RANGE: (f64, f64, usize) = (-2.0, 2.0, 33);
+
+/// What the report covers.
+#[derive(Debug, Clone)]
+pub struct ReportSpec {
+    /// Imaging designs, each with the common comparison frequency appended
+    /// to its MTF frequencies (see [`ReportSpec::new`]).
+    pub designs: Vec<Design>,
+    /// Lenslet-array designs.
+    pub arrays: Vec<MultiapertureDesign>,
+    /// Refuse any computation whose memory estimate exceeds this many GB.
+    pub max_memory_gb: f64,
+}
+
+impl ReportSpec {
+    /// A report of `designs` and `arrays`. The verdict compares every
+    /// design at one frequency, a quarter of the first design's cutoff
+    /// 1/(λN), appended to each design's MTF frequencies.
+    ///
+    /// # Errors
+    /// [`ReportError::NoImagingDesign`] when `designs` is empty.
+    pub fn new(
+        mut designs: Vec<Design>,
+        arrays: Vec<MultiapertureDesign>,
+        max_memory_gb: f64,
+    ) -> ReportResult<Self> {
+        let first = designs.first().ok_or(ReportError::NoImagingDesign)?;
+        let f_ref = 0.25 * first.system.cutoff_cyc_per_m();
+        for d in designs.iter_mut() {
+            if d.mtf_frequencies_cyc_per_m.last() != Some(&f_ref) {
+                d.mtf_frequencies_cyc_per_m.push(f_ref);
+            }
+        }
+        Ok(ReportSpec {
+            designs,
+            arrays,
+            max_memory_gb,
+        })
+    }
+
+    /// The embedded defaults: [`DEFAULT_DESIGNS`] and [`DEFAULT_MULTIAPERTURE`].
+    ///
+    /// # Errors
+    /// An embedded design that does not validate (a broken build).
+    pub fn embedded_defaults(max_memory_gb: f64) -> ReportResult<Self> {
+        let embedded = |name: &str, problems| aperture_io::IoError::Design {
+            path: format!("(embedded default {name})"),
+            problems,
+        };
+        let mut designs = Vec::new();
+        for (name, text) in DEFAULT_DESIGNS {
+            let d = aperture_io::design::parse(text, std::path::Path::new("."), name)
+                .map_err(|p| embedded(name, p))?;
+            designs.push(d);
+        }
+        let (name, text) = DEFAULT_MULTIAPERTURE;
+        let array = aperture_io::multiaperture::parse(text, name).map_err(|p| embedded(name, p))?;
+        Self::new(designs, vec![array], max_memory_gb)
+    }
+
+    /// Progress steps of [`build_report`].
+    pub fn steps(&self) -> u64 {
+        (2 * self.designs.len() + self.arrays.len() + 1) as u64
+    }
+}
+
+/// Runs the workflows of `spec` and renders every section in page order;
+/// `extras` (sections computed by the caller) are placed after the section
+/// each names.
+///
+/// # Errors
+/// A workflow's error, or a figure that could not be drawn.
+pub fn build_report(
+    spec: &ReportSpec,
+    extras: Vec<ReportSection>,
+    progress: &dyn Progress,
+) -> ReportResult<Report> {
+    let designs = &spec.designs;
+    let names = file_safe_unique(designs);
+    let (w0, w1, n) = W20_RANGE;
+    let w20 = linspace(w0, w1, n);
+    let mut results = Vec::new();
+    for (d, file_name) in designs.iter().zip(names) {
+        progress.stage(&format!("PSF and MTF of {}", d.name), 0);
+        let p = psf(&PsfSpec {
+            design: d.clone(),
+            max_memory_gb: spec.max_memory_gb,
+        })?;
+        progress.advance(1);
+        progress.stage(&format!("through focus of {}", d.name), 0);
+        let focus = through_focus(&ThroughFocusSpec {
+            design: d.clone(),
+            w20_waves: w20.clone(),
+            max_memory_gb: spec.max_memory_gb,
+        })?;
+        progress.advance(1);
+        results.push(DesignResult {
+            design: d.clone(),
+            file_name,
+            psf: p,
+            focus,
+        });
+    }
+    let mut arrays = Vec::new();
+    for m in &spec.arrays {
+        progress.stage(&format!("multiaperture analysis of {}", m.name), 0);
+        arrays.push((m.clone(), analyze(&AnalysisSpec { design: m.clone() })?));
+        progress.advance(1);
+    }
+    progress.stage("EDOF study: restored quality against distance", 0);
+    let edof = report_edof::run(designs)?;
+    progress.advance(1);
+    progress.stage("plots and page", 0);
+    render(&results, &arrays, &edof, spec, extras)
+}
+
+/// Every section of the computed results, in page order.
+fn render(
+    results: &[DesignResult],
+    arrays: &[(
+        MultiapertureDesign,
+        aperture_workflows::multiaperture::Analysis,
+    )],
+    edof: &report_edof::EdofStudy,
+    spec: &ReportSpec,
+    extras: Vec<ReportSection>,
+) -> ReportResult<Report> {
+    let dof = sections::dof::entries(results);
+    let mut ordered = vec![
+        sections::systems::section(results)?,
+        sections::dof::section(results)?,
+        sections::psf::section(results)?,
+        sections::mtf::section(results)?,
+        sections::through_focus::section(results)?,
+        sections::verdict::section(results, &dof, edof)?,
+        sections::edof::section(edof)?,
+    ];
+    let mut entries = vec![(
+        "edof_stopped_f_number".to_string(),
+        serde_json::to_value(edof.stopped_f_number).unwrap_or(Value::Null),
+    )];
+    if arrays.is_empty() {
+        entries.push(("multiaperture".into(), Value::Array(Vec::new())));
+    } else {
+        ordered.push(sections::multiaperture::section(arrays)?);
+    }
+    let mut placed = extras;
+    placed.push(sections::xz::section(results)?);
+    placed.push(sections::scaling::section(&spec.designs, &spec.arrays)?);
+    let names: Vec<&str> = results.iter().map(|r| r.design.name.as_str()).collect();
+    let subtitle = format!("{} design(s): {}. All numbers are in report.json; each figure's data is in the CSV named under it.", results.len(), names.join(", "));
+    Ok(assemble(subtitle, ordered, placed, entries))
+}
