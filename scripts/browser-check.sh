@@ -1,7 +1,11 @@
 #!/usr/bin/env bash
 # Real-browser check of the architect's report: headless Chromium loads
 # DIR/index.html from a local file, takes a screenshot, and the check fails on
-# any console error or an empty screenshot.
+# any console error or an empty screenshot; then one screenshot per section
+# (the page opened at index.html#SECTION in a 1200×1600 window) into
+# DIR/screenshots/SECTION.png, each required to hold at least MIN_COLOURS
+# distinct colours (scripts/png_colours.py: a blank or unstyled page has a
+# handful, a section with its figures hundreds).
 # Usage: scripts/browser-check.sh [REPORT_DIR]   (default: a fresh report in a temp folder)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -39,3 +43,42 @@ if [ "$size" -lt 20000 ]; then
   exit 1
 fi
 echo "browser-check: report loaded with no console errors; screenshot $shot ($size bytes)"
+min_colours=${MIN_COLOURS:-40}
+mkdir -p "$dir/screenshots"
+# each section alone on a page with the report's own style (beside index.html,
+# so its relative links resolve): a fragment URL (#id) scrolls before Chromium
+# has painted, and the shot comes out blank
+ids=$(python3 - "$dir" <<'PY'
+import re, sys
+d = sys.argv[1]
+html = open(f"{d}/index.html", encoding="utf-8").read()
+head = html[: html.index("<body>") + len("<body>")]
+for m in re.finditer(r'<section id="([^"]+)">.*?</section>', html, re.S):
+    open(f"{d}/.section-{m.group(1)}.html", "w", encoding="utf-8").write(head + m.group(0) + "</body></html>")
+    print(m.group(1))
+PY
+)
+bad=0
+for id in $ids; do
+  out="$dir/screenshots/$id.png"
+  page="$dir/.section-$id.html"
+  rm -f "$out"
+  timeout 120 "$browser" --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
+    --disable-background-networking --disable-component-update --disable-sync \
+    --user-data-dir="$profile" --hide-scrollbars --window-size=1200,${SECTION_HEIGHT:-2000} \
+    --screenshot="$out" "file://$(cd "$dir" && pwd)/.section-$id.html" >/dev/null 2>&1 || true
+  rm -f "$page"
+  if [ ! -s "$out" ]; then
+    echo "browser-check: no screenshot of section $id" >&2
+    bad=1
+    continue
+  fi
+  n=$(python3 scripts/png_colours.py "$out") || n=0
+  if [ "$n" -lt "$min_colours" ]; then
+    echo "browser-check: section $id looks blank ($n colours in $out)" >&2
+    bad=1
+  else
+    echo "browser-check: section $id: $n colours ($out)"
+  fi
+done
+[ "$bad" = 0 ] || exit 1

@@ -2,7 +2,7 @@
 //! optional log-scaled y axis.
 
 use crate::error::{ReportError, ReportResult};
-use plotters::coord::Shift;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use std::sync::Once;
 
@@ -54,6 +54,118 @@ pub struct Chart {
     pub log_y: bool,
     /// y range; `None` fits the data.
     pub y_range: Option<(f64, f64)>,
+}
+
+/// The shape of a [`PointMark`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MarkShape {
+    /// A filled circle.
+    Circle,
+    /// A filled triangle.
+    Triangle,
+    /// A diagonal cross.
+    Cross,
+    /// An open circle.
+    Ring,
+}
+
+impl MarkShape {
+    /// Every shape, in the order marks take them.
+    pub const ALL: [MarkShape; 4] = [
+        MarkShape::Circle,
+        MarkShape::Triangle,
+        MarkShape::Cross,
+        MarkShape::Ring,
+    ];
+
+    /// The shape as a character, for tables beside the chart.
+    pub fn glyph(self) -> char {
+        match self {
+            MarkShape::Circle => '●',
+            MarkShape::Triangle => '▲',
+            MarkShape::Cross => '✕',
+            MarkShape::Ring => '○',
+        }
+    }
+}
+
+/// Colours of point marks (name for tables, colour), chosen apart from the
+/// dashed grey reference and the first curve's red.
+pub const MARK_COLOURS: [(&str, RGBColor); 5] = [
+    ("blue", RGBColor(31, 119, 180)),
+    ("green", RGBColor(44, 160, 44)),
+    ("purple", RGBColor(148, 103, 189)),
+    ("orange", RGBColor(255, 127, 14)),
+    ("brown", RGBColor(140, 86, 75)),
+];
+
+/// A labelled point (e.g. a design placed on a scaling chart) with its own
+/// shape and colour, listed in the legend.
+#[derive(Debug, Clone)]
+pub struct PointMark {
+    /// Legend label.
+    pub label: String,
+    /// Abscissa.
+    pub x: f64,
+    /// Ordinate.
+    pub y: f64,
+    /// Shape.
+    pub shape: MarkShape,
+    /// Index into [`MARK_COLOURS`] (taken modulo its length).
+    pub colour: usize,
+}
+
+impl PointMark {
+    /// The mark's colour.
+    pub fn rgb(&self) -> RGBColor {
+        MARK_COLOURS[self.colour % MARK_COLOURS.len()].1
+    }
+
+    /// The mark as text: glyph and colour name (`▲ green`).
+    pub fn describe(&self) -> String {
+        let name = MARK_COLOURS[self.colour % MARK_COLOURS.len()].0;
+        format!("{} {name}", self.shape.glyph())
+    }
+}
+
+/// Draws the point marks on a chart, each in the legend.
+fn draw_marks<DB, CT>(
+    ctx: &mut ChartContext<'_, DB, CT>,
+    marks: &[PointMark],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+where
+    DB: DrawingBackend,
+    DB::ErrorType: 'static,
+    CT: CoordTranslate<From = (f64, f64)>,
+{
+    for m in marks {
+        let c = m.rgb();
+        let at = (m.x, m.y);
+        let label = m.label.as_str();
+        match m.shape {
+            MarkShape::Circle => {
+                ctx.draw_series(std::iter::once(Circle::new(at, 6, c.filled())))?
+                    .label(label)
+                    .legend(move |(x, y)| Circle::new((x + 9, y), 5, c.filled()));
+            }
+            MarkShape::Ring => {
+                ctx.draw_series(std::iter::once(Circle::new(at, 6, c.stroke_width(2))))?
+                    .label(label)
+                    .legend(move |(x, y)| Circle::new((x + 9, y), 5, c.stroke_width(2)));
+            }
+            MarkShape::Triangle => {
+                ctx.draw_series(std::iter::once(TriangleMarker::new(at, 8, c.filled())))?
+                    .label(label)
+                    .legend(move |(x, y)| TriangleMarker::new((x + 9, y), 7, c.filled()));
+            }
+            MarkShape::Cross => {
+                ctx.draw_series(std::iter::once(Cross::new(at, 6, c.stroke_width(2))))?
+                    .label(label)
+                    .legend(move |(x, y)| Cross::new((x + 9, y), 5, c.stroke_width(2)));
+            }
+        }
+    }
+    Ok(())
 }
 
 const PALETTE: [RGBColor; 6] = [
@@ -137,20 +249,9 @@ pub fn log_tick_label(v: f64) -> String {
     }
 }
 
-fn draw<DB: DrawingBackend>(
-    root: DrawingArea<DB, Shift>,
-    chart: &Chart,
-    log_x: bool,
-) -> ReportResult<()>
-where
-    DB::ErrorType: 'static,
-{
-    let e = |err: DrawingAreaErrorKind<DB::ErrorType>| ReportError::Plot {
-        chart: chart.title.clone(),
-        reason: err.to_string(),
-    };
-    root.fill(&WHITE).map_err(e)?;
-    let (x0, x1, y0, y1) = if log_x {
+/// The axis ranges of a chart; on a log x axis only points with x > 0 count.
+fn axis_bounds(chart: &Chart, log_x: bool) -> (f64, f64, f64, f64) {
+    if log_x {
         let positive = Chart {
             series: chart
                 .series
@@ -165,6 +266,30 @@ where
         bounds(&positive)
     } else {
         bounds(chart)
+    }
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    chart: &Chart,
+    log_x: bool,
+    marks: &[PointMark],
+) -> ReportResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |err: DrawingAreaErrorKind<DB::ErrorType>| ReportError::Plot {
+        chart: chart.title.clone(),
+        reason: err.to_string(),
+    };
+    root.fill(&WHITE).map_err(e)?;
+    let (x0, x1, y0, y1) = axis_bounds(chart, log_x);
+    // curves of a chart with point marks rise to the right (scaling laws):
+    // the legend goes where they are low
+    let legend_at = if marks.is_empty() {
+        SeriesLabelPosition::UpperRight
+    } else {
+        SeriesLabelPosition::UpperLeft
     };
     let mut builder = ChartBuilder::on(&root);
     builder
@@ -227,11 +352,12 @@ where
                     .label(m.label.as_str())
                     .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.mix(0.35)));
             }
+            draw_marks(&mut ctx, marks).map_err(e)?;
             ctx.configure_series_labels()
                 .background_style(WHITE.mix(0.85))
                 .border_style(BLACK.mix(0.3))
                 .label_font(("sans-serif", 12))
-                .position(SeriesLabelPosition::UpperRight)
+                .position(legend_at)
                 .draw()
                 .map_err(e)?;
         }};
@@ -264,7 +390,7 @@ pub fn line_chart_svg(chart: &Chart, width: u32, height: u32) -> ReportResult<St
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
-        draw(root, chart, false)?;
+        draw(root, chart, false, &[])?;
     }
     Ok(svg)
 }
@@ -279,7 +405,27 @@ pub fn line_chart_log_x_svg(chart: &Chart, width: u32, height: u32) -> ReportRes
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
-        draw(root, chart, true)?;
+        draw(root, chart, true, &[])?;
+    }
+    Ok(svg)
+}
+
+/// As [`line_chart_log_x_svg`] with point marks, each with its shape and
+/// colour in the legend (placed upper left).
+///
+/// # Errors
+/// The drawing backend's message.
+pub fn line_chart_log_x_marks_svg(
+    chart: &Chart,
+    marks: &[PointMark],
+    width: u32,
+    height: u32,
+) -> ReportResult<String> {
+    ensure_font();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+        draw(root, chart, true, marks)?;
     }
     Ok(svg)
 }

@@ -69,3 +69,8 @@ pub(crate) fn f4(v: f64) -> String {
         "—".into()
     }
 }
+
+/// Table header cells from string literals.
+pub(crate) fn cells(names: &[&str]) -> Vec<String> {
+    names.iter().map(|s| s.to_string()).collect()
+}

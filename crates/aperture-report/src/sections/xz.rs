@@ -43,6 +43,65 @@ fn half_width(r: &DesignResult) -> usize {
         .max(4)
 }
 
+/// The x–z cross section of one design and its PSFs at five planes, with
+/// their PNG files.
+fn images(r: &DesignResult, files: &mut Vec<(String, Vec<u8>)>) -> ReportResult<Block> {
+    let tf = &r.focus.tf;
+    let m = tf.grid.cols;
+    let plane = m * m;
+    let planes = tf.w20_waves.len();
+    let half = half_width(r);
+    let (c, lo) = (m / 2, m / 2 - half);
+    let w = 2 * half;
+    // x–z: the central row of every plane
+    let mut xz = Vec::with_capacity(planes * w);
+    for p in 0..planes {
+        let row0 = p * plane + c * m;
+        xz.extend_from_slice(&tf.stack[row0 + lo..row0 + lo + w]);
+    }
+    let file = format!("xz_{}.png", r.file_name);
+    files.push((file.clone(), log_png(&xz, planes, w, DECADES)?));
+    // PSFs at five planes
+    let mut strip = Vec::new();
+    for target in [-2.0, -1.0, 0.0, 1.0, 2.0] {
+        let Some(p) = (0..planes).min_by(|a, b| {
+            (tf.w20_waves[*a] - target)
+                .abs()
+                .total_cmp(&(tf.w20_waves[*b] - target).abs())
+        }) else {
+            continue;
+        };
+        let mut img = Vec::with_capacity(w * w);
+        for i in lo..lo + w {
+            let start = p * plane + i * m + lo;
+            img.extend_from_slice(&tf.stack[start..start + w]);
+        }
+        let f = format!("psf_{}_w20_{:+.1}.png", r.file_name, tf.w20_waves[p])
+            .replace('+', "p")
+            .replace('-', "m");
+        files.push((f.clone(), log_png(&img, w, w, DECADES)?));
+        strip.push(Block::Image {
+            file: f,
+            alt: format!("{} PSF at W20 = {:+.2}", r.design.name, tf.w20_waves[p]),
+            caption: format!("W20 = {:+.2}", tf.w20_waves[p]),
+            width: 110,
+        });
+    }
+    Ok(Block::Row(vec![
+        Block::Image {
+            file,
+            alt: format!("x–z cross section of {}", r.design.name),
+            caption: format!(
+                "{}: x–z cross section ({planes} planes × {w} samples of {:.3} µm)",
+                r.design.name,
+                tf.grid.dx * 1e6
+            ),
+            width: 220,
+        },
+        Block::Row(strip),
+    ]))
+}
+
 /// The section.
 ///
 /// # Errors
@@ -59,61 +118,9 @@ pub fn section(results: &[DesignResult]) -> ReportResult<ReportSection> {
     let mut json_rows = Vec::new();
     let mut csv = String::from("design,w20_waves,on_axis_relative\n");
     for r in results {
-        let tf = &r.focus.tf;
-        let m = tf.grid.cols;
-        let plane = m * m;
-        let planes = tf.w20_waves.len();
-        let half = half_width(r);
-        let (c, lo) = (m / 2, m / 2 - half);
-        let w = 2 * half;
-        // x–z: the central row of every plane
-        let mut xz = Vec::with_capacity(planes * w);
-        for p in 0..planes {
-            let row0 = p * plane + c * m;
-            xz.extend_from_slice(&tf.stack[row0 + lo..row0 + lo + w]);
-        }
-        let file = format!("xz_{}.png", r.file_name);
-        files.push((file.clone(), log_png(&xz, planes, w, DECADES)?));
-        // PSFs at five planes
-        let mut strip = Vec::new();
-        for target in [-2.0, -1.0, 0.0, 1.0, 2.0] {
-            let Some(p) = (0..planes).min_by(|a, b| {
-                (tf.w20_waves[*a] - target)
-                    .abs()
-                    .total_cmp(&(tf.w20_waves[*b] - target).abs())
-            }) else {
-                continue;
-            };
-            let mut img = Vec::with_capacity(w * w);
-            for i in lo..lo + w {
-                let start = p * plane + i * m + lo;
-                img.extend_from_slice(&tf.stack[start..start + w]);
-            }
-            let f = format!("psf_{}_w20_{:+.1}.png", r.file_name, tf.w20_waves[p])
-                .replace('+', "p")
-                .replace('-', "m");
-            files.push((f.clone(), log_png(&img, w, w, DECADES)?));
-            strip.push(Block::Image {
-                file: f,
-                alt: format!("{} PSF at W20 = {:+.2}", r.design.name, tf.w20_waves[p]),
-                caption: format!("W20 = {:+.2}", tf.w20_waves[p]),
-                width: 110,
-            });
-        }
-        blocks.push(Block::Row(vec![
-            Block::Image {
-                file,
-                alt: format!("x–z cross section of {}", r.design.name),
-                caption: format!(
-                    "{}: x–z cross section ({planes} planes × {w} samples of {:.3} µm)",
-                    r.design.name,
-                    tf.grid.dx * 1e6
-                ),
-                width: 220,
-            },
-            Block::Row(strip),
-        ]));
+        blocks.push(images(r, &mut files)?);
         // on-axis intensity = Strehl of each plane
+        let tf = &r.focus.tf;
         let pts: Vec<(f64, f64)> = tf
             .w20_waves
             .iter()
