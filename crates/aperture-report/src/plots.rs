@@ -2,7 +2,7 @@
 //! optional log-scaled y axis.
 
 use crate::error::{ReportError, ReportResult};
-use plotters::coord::Shift;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use std::sync::Once;
 
@@ -56,6 +56,118 @@ pub struct Chart {
     pub y_range: Option<(f64, f64)>,
 }
 
+/// The shape of a [`PointMark`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MarkShape {
+    /// A filled circle.
+    Circle,
+    /// A filled triangle.
+    Triangle,
+    /// A diagonal cross.
+    Cross,
+    /// An open circle.
+    Ring,
+}
+
+impl MarkShape {
+    /// Every shape, in the order marks take them.
+    pub const ALL: [MarkShape; 4] = [
+        MarkShape::Circle,
+        MarkShape::Triangle,
+        MarkShape::Cross,
+        MarkShape::Ring,
+    ];
+
+    /// The shape as a character, for tables beside the chart.
+    pub fn glyph(self) -> char {
+        match self {
+            MarkShape::Circle => '●',
+            MarkShape::Triangle => '▲',
+            MarkShape::Cross => '✕',
+            MarkShape::Ring => '○',
+        }
+    }
+}
+
+/// Colours of point marks (name for tables, colour), chosen apart from the
+/// dashed grey reference and the first curve's red.
+pub const MARK_COLOURS: [(&str, RGBColor); 5] = [
+    ("blue", RGBColor(31, 119, 180)),
+    ("green", RGBColor(44, 160, 44)),
+    ("purple", RGBColor(148, 103, 189)),
+    ("orange", RGBColor(255, 127, 14)),
+    ("brown", RGBColor(140, 86, 75)),
+];
+
+/// A labelled point (e.g. a design placed on a scaling chart) with its own
+/// shape and colour, listed in the legend.
+#[derive(Debug, Clone)]
+pub struct PointMark {
+    /// Legend label.
+    pub label: String,
+    /// Abscissa.
+    pub x: f64,
+    /// Ordinate.
+    pub y: f64,
+    /// Shape.
+    pub shape: MarkShape,
+    /// Index into [`MARK_COLOURS`] (taken modulo its length).
+    pub colour: usize,
+}
+
+impl PointMark {
+    /// The mark's colour.
+    pub fn rgb(&self) -> RGBColor {
+        MARK_COLOURS[self.colour % MARK_COLOURS.len()].1
+    }
+
+    /// The mark as text: glyph and colour name (`▲ green`).
+    pub fn describe(&self) -> String {
+        let name = MARK_COLOURS[self.colour % MARK_COLOURS.len()].0;
+        format!("{} {name}", self.shape.glyph())
+    }
+}
+
+/// Draws the point marks on a chart, each in the legend.
+fn draw_marks<DB, CT>(
+    ctx: &mut ChartContext<'_, DB, CT>,
+    marks: &[PointMark],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+where
+    DB: DrawingBackend,
+    DB::ErrorType: 'static,
+    CT: CoordTranslate<From = (f64, f64)>,
+{
+    for m in marks {
+        let c = m.rgb();
+        let at = (m.x, m.y);
+        let label = m.label.as_str();
+        match m.shape {
+            MarkShape::Circle => {
+                ctx.draw_series(std::iter::once(Circle::new(at, 6, c.filled())))?
+                    .label(label)
+                    .legend(move |(x, y)| Circle::new((x + 9, y), 5, c.filled()));
+            }
+            MarkShape::Ring => {
+                ctx.draw_series(std::iter::once(Circle::new(at, 6, c.stroke_width(2))))?
+                    .label(label)
+                    .legend(move |(x, y)| Circle::new((x + 9, y), 5, c.stroke_width(2)));
+            }
+            MarkShape::Triangle => {
+                ctx.draw_series(std::iter::once(TriangleMarker::new(at, 8, c.filled())))?
+                    .label(label)
+                    .legend(move |(x, y)| TriangleMarker::new((x + 9, y), 7, c.filled()));
+            }
+            MarkShape::Cross => {
+                ctx.draw_series(std::iter::once(Cross::new(at, 6, c.stroke_width(2))))?
+                    .label(label)
+                    .legend(move |(x, y)| Cross::new((x + 9, y), 5, c.stroke_width(2)));
+            }
+        }
+    }
+    Ok(())
+}
+
 const PALETTE: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
@@ -103,20 +215,43 @@ fn bounds(chart: &Chart) -> (f64, f64, f64, f64) {
     }
 }
 
-fn draw<DB: DrawingBackend>(
-    root: DrawingArea<DB, Shift>,
-    chart: &Chart,
-    log_x: bool,
-) -> ReportResult<()>
-where
-    DB::ErrorType: 'static,
-{
-    let e = |err: DrawingAreaErrorKind<DB::ErrorType>| ReportError::Plot {
-        chart: chart.title.clone(),
-        reason: err.to_string(),
-    };
-    root.fill(&WHITE).map_err(e)?;
-    let (x0, x1, y0, y1) = if log_x {
+/// The label of a tick on a logarithmic axis: a decade 10^k prints as `1e{k}`
+/// (as plain `0.01` … `1000` for −2 ≤ k ≤ 3), any other tick with at most
+/// three significant digits (`2e-5`, `0.5`, `20`). Values an ulp or so off
+/// a round number (9.999999999e-5, the floating-point decade) print as that
+/// round number.
+pub fn log_tick_label(v: f64) -> String {
+    if !(v.is_finite() && v > 0.0) {
+        return format!("{v}");
+    }
+    let mut k = v.log10().floor() as i32;
+    // mantissa in [1, 10), rounded to three significant digits
+    let mut m = (v / 10f64.powi(k) * 100.0).round() / 100.0;
+    if m >= 10.0 {
+        m /= 10.0;
+        k += 1;
+    }
+    let digits = format!("{m}");
+    if (-2..=3).contains(&k) {
+        // plain decimal: shift the mantissa's digits by k places
+        let (int, frac) = digits.split_once('.').unwrap_or((digits.as_str(), ""));
+        let all = format!("{int}{frac}");
+        let point = 1 + k; // position of the decimal point in `all`
+        if point <= 0 {
+            format!("0.{}{all}", "0".repeat((-point) as usize))
+        } else if point as usize >= all.len() {
+            format!("{all}{}", "0".repeat(point as usize - all.len()))
+        } else {
+            format!("{}.{}", &all[..point as usize], &all[point as usize..])
+        }
+    } else {
+        format!("{digits}e{k}")
+    }
+}
+
+/// The axis ranges of a chart; on a log x axis only points with x > 0 count.
+fn axis_bounds(chart: &Chart, log_x: bool) -> (f64, f64, f64, f64) {
+    if log_x {
         let positive = Chart {
             series: chart
                 .series
@@ -131,6 +266,30 @@ where
         bounds(&positive)
     } else {
         bounds(chart)
+    }
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    chart: &Chart,
+    log_x: bool,
+    marks: &[PointMark],
+) -> ReportResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |err: DrawingAreaErrorKind<DB::ErrorType>| ReportError::Plot {
+        chart: chart.title.clone(),
+        reason: err.to_string(),
+    };
+    root.fill(&WHITE).map_err(e)?;
+    let (x0, x1, y0, y1) = axis_bounds(chart, log_x);
+    // curves of a chart with point marks rise to the right (scaling laws):
+    // the legend goes where they are low
+    let legend_at = if marks.is_empty() {
+        SeriesLabelPosition::UpperRight
+    } else {
+        SeriesLabelPosition::UpperLeft
     };
     let mut builder = ChartBuilder::on(&root);
     builder
@@ -149,14 +308,22 @@ where
     macro_rules! body {
         ($ctx:expr) => {{
             let mut ctx = $ctx;
-            ctx.configure_mesh()
-                .x_desc(chart.x_label.as_str())
+            let tick = |v: &f64| log_tick_label(*v);
+            let mut mesh = ctx.configure_mesh();
+            mesh.x_desc(chart.x_label.as_str())
                 .y_desc(chart.y_label.as_str())
                 .label_style(("sans-serif", 12))
                 .axis_desc_style(("sans-serif", 13))
-                .light_line_style(WHITE.mix(0.0))
-                .draw()
-                .map_err(e)?;
+                .light_line_style(WHITE.mix(0.0));
+            // log axes: ticks are powers of ten computed in floating point
+            // (9.999999999e-5); print them as the decades they are
+            if chart.log_y {
+                mesh.y_label_formatter(&tick);
+            }
+            if log_x {
+                mesh.x_label_formatter(&tick);
+            }
+            mesh.draw().map_err(e)?;
             for (i, s) in chart.series.iter().enumerate() {
                 let st = style(i, s);
                 let pts: Vec<(f64, f64)> = s
@@ -185,11 +352,12 @@ where
                     .label(m.label.as_str())
                     .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.mix(0.35)));
             }
+            draw_marks(&mut ctx, marks).map_err(e)?;
             ctx.configure_series_labels()
                 .background_style(WHITE.mix(0.85))
                 .border_style(BLACK.mix(0.3))
                 .label_font(("sans-serif", 12))
-                .position(SeriesLabelPosition::UpperRight)
+                .position(legend_at)
                 .draw()
                 .map_err(e)?;
         }};
@@ -222,7 +390,7 @@ pub fn line_chart_svg(chart: &Chart, width: u32, height: u32) -> ReportResult<St
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
-        draw(root, chart, false)?;
+        draw(root, chart, false, &[])?;
     }
     Ok(svg)
 }
@@ -237,7 +405,27 @@ pub fn line_chart_log_x_svg(chart: &Chart, width: u32, height: u32) -> ReportRes
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
-        draw(root, chart, true)?;
+        draw(root, chart, true, &[])?;
+    }
+    Ok(svg)
+}
+
+/// As [`line_chart_log_x_svg`] with point marks, each with its shape and
+/// colour in the legend (placed upper left).
+///
+/// # Errors
+/// The drawing backend's message.
+pub fn line_chart_log_x_marks_svg(
+    chart: &Chart,
+    marks: &[PointMark],
+    width: u32,
+    height: u32,
+) -> ReportResult<String> {
+    ensure_font();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+        draw(root, chart, true, marks)?;
     }
     Ok(svg)
 }
@@ -245,6 +433,46 @@ pub fn line_chart_log_x_svg(chart: &Chart, width: u32, height: u32) -> ReportRes
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn log_ticks_print_as_decades() {
+        assert_eq!(log_tick_label(9.999999999e-5), "1e-4");
+        assert_eq!(log_tick_label(9.99999999e-6), "1e-5");
+        assert_eq!(log_tick_label(1e-5), "1e-5");
+        assert_eq!(log_tick_label(1.0000000002e-7), "1e-7");
+        assert_eq!(log_tick_label(2e-5), "2e-5");
+        assert_eq!(log_tick_label(0.01), "0.01");
+        assert_eq!(log_tick_label(0.09999999999), "0.1");
+        assert_eq!(log_tick_label(0.5), "0.5");
+        assert_eq!(log_tick_label(1.0), "1");
+        assert_eq!(log_tick_label(20.000000001), "20");
+        assert_eq!(log_tick_label(999.9999999), "1000");
+        assert_eq!(log_tick_label(1e4), "1e4");
+        assert_eq!(log_tick_label(2.5e6), "2.5e6");
+    }
+
+    #[test]
+    fn log_axis_svg_has_no_float_noise() {
+        let chart = Chart {
+            title: "on axis".into(),
+            x_label: "W20".into(),
+            y_label: "I".into(),
+            series: vec![Series {
+                label: "s".into(),
+                points: (0..40)
+                    .map(|k| (k as f64, 10f64.powf(-6.0 + k as f64 / 8.0)))
+                    .collect(),
+                dashed: false,
+            }],
+            markers: vec![],
+            log_y: true,
+            y_range: None,
+        };
+        let svg = line_chart_svg(&chart, 640, 400).unwrap();
+        assert!(!svg.contains("99999"), "float noise in a tick label");
+        // plotters writes each label on a line of its own inside <text>
+        assert!(svg.contains("\n1e-5\n"), "no decade label");
+    }
 
     #[test]
     fn renders_text_and_paths() {

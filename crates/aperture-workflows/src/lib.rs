@@ -11,15 +11,29 @@
 //! Modules in data-flow order:
 //! - [`error`]: the one error type of the workflows, with data.
 //! - [`progress`]: how a long workflow reports its progress.
-//! - [`tombo`]: the TOMBO lenslet array as a simulation design.
+//! - [`table`]: CSV rows from typed row structs, and the rounding of summaries.
+//! - [`design_summary`]: the system of a design as the summaries name it.
+//! - [`psf`]: PSF, MTF and metrics of a design at focus.
+//! - [`through_focus`]: the PSF stack over defocus, Strehl and MTF per plane.
+//! - [`report_edof`]: the architect's report's EDOF study (restored quality
+//!   against distance, one filter per design, the stopped-down lens).
+//! - [`multiaperture`]: a lenslet array against the single aperture (STF,
+//!   Wiener MSE, crossings, depth of field).
+//! - [`tombo`]: the TOMBO lenslet array as a simulation design, and its capture.
 //! - [`superres`]: register → reconstruct several low-resolution frames into one image.
 //! - [`characterise`]: the measurement matrix of a lenslet array, its SVD and truncated-SVD reconstructions.
 #![deny(missing_docs)]
 
 pub mod characterise;
+pub mod design_summary;
 pub mod error;
+pub mod multiaperture;
 pub mod progress;
+pub mod psf;
+pub mod report_edof;
 pub mod superres;
+pub mod table;
+pub mod through_focus;
 pub mod tombo;
 
 pub use error::{WorkflowError, WorkflowResult};
