@@ -321,9 +321,9 @@ pub struct EdofArgs {
     /// Depth map (.npy, float, object distance in metres per scene pixel; inf for the sky) of the scene.
     #[arg(long, requires = "scene")]
     pub depth: Option<PathBuf>,
-    /// Synthetic target instead of an image: siemens_star, slanted_edge, bars, points.
-    #[arg(long)]
-    pub target: Option<String>,
+    /// Synthetic target instead of an image.
+    #[arg(long, value_enum)]
+    pub target: Option<aperture_workflows::edof::Target>,
     /// Colour images: luminance (Rec. 709), red, green or blue.
     #[arg(long, default_value = "luminance", value_parser = ["luminance", "red", "green", "blue"])]
     pub color: String,

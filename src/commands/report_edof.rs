@@ -56,7 +56,7 @@ fn camera(d: &Design) -> Result<StudyCamera> {
     );
     let noise = NoiseModel::new(NOISE.0, NOISE.1, NOISE.2, NOISE.3)?;
     // the design's [detector] pixels when it has one, as in `aperture edof`
-    let (padding, pixel) = super::edof::study_pixels(s)?;
+    let (padding, pixel) = aperture_workflows::edof::study_pixels(s)?;
     Ok(StudyCamera::new(
         lens,
         s.sampling.pupil_samples.clamp(128, 256),

@@ -4,7 +4,6 @@
 //! image), with the searched mask parameters, the restored quality against
 //! distance, the noise-regime map and sample images.
 
-use super::edof::{study, summary, StudyResult};
 use super::report_page::ExtraSection;
 use anyhow::Result;
 use aperture_io::design::Design;
@@ -12,6 +11,7 @@ use aperture_io::edof::EdofSettings;
 use aperture_report::html::{Block, Section};
 use aperture_report::image_map::gray_png;
 use aperture_report::plots::{line_chart_log_x_svg, line_chart_svg, Chart, Marker, Series};
+use aperture_workflows::edof::{CandidateKind, EdofSpec, EdofStudy};
 use ndarray::Array2;
 use serde_json::Value;
 
@@ -21,7 +21,7 @@ pub const SCENE_SIDE: usize = 128;
 /// The study and what the page needs of it.
 pub struct RegimeStudy {
     /// Everything computed.
-    pub result: StudyResult,
+    pub result: EdofStudy,
     /// Its summary (also in report.json).
     pub summary: Value,
     /// Where the scene came from.
@@ -49,8 +49,9 @@ pub fn run(design: &Design, progress: &indicatif::ProgressBar) -> Result<RegimeS
             format!("the centre {n}² of the embedded camera image (CC0)"),
         )
     };
-    let result = study(design, &settings, scene, None, progress)?;
-    let summary = summary(design, &result);
+    let spec = EdofSpec::new(design.clone(), settings, scene, None)?;
+    let result = aperture_workflows::edof::run(&spec, &super::edof::Bar(progress))?;
+    let summary = serde_json::to_value(result.summary())?;
     Ok(RegimeStudy {
         result,
         summary,
@@ -107,7 +108,7 @@ pub fn section(st: &RegimeStudy) -> Result<ExtraSection, String> {
                 .iter()
                 .map(|s| (s.row.distance_m, s.row.psnr_db))
                 .collect(),
-            dashed: c.kind.starts_with("stopped"),
+            dashed: c.kind.is_stopped(),
         });
     }
     let chart = Chart {
@@ -122,16 +123,7 @@ pub fn section(st: &RegimeStudy) -> Result<ExtraSection, String> {
         log_y: false,
         y_range: None,
     };
-    let mut csv = String::from("design,distance_m,w20_waves,psnr_db,ssim\n");
-    for (c, sc) in r.candidates.iter().zip(&r.scored) {
-        for s in sc {
-            csv.push_str(&format!(
-                "{},{:.8e},{:.6},{:.4},{:.6}\n",
-                c.name, s.row.distance_m, s.row.w20_waves, s.row.psnr_db, s.row.ssim
-            ));
-        }
-    }
-    files.push(("edof_search.csv".into(), csv.into_bytes()));
+    files.push(("edof_search.csv".into(), r.quality_csv().into_bytes()));
     blocks.push(Block::Figure {
         svg: line_chart_svg(&chart, 620, 380)?,
         caption:
@@ -209,7 +201,7 @@ pub fn section(st: &RegimeStudy) -> Result<ExtraSection, String> {
     });
     // search curves
     let mut search_series = Vec::new();
-    for kind in ["cubic", "log_asphere"] {
+    for kind in [CandidateKind::Cubic, CandidateKind::LogAsphere] {
         let mut pts: Vec<(f64, f64)> = r
             .search
             .iter()
@@ -220,7 +212,7 @@ pub fn section(st: &RegimeStudy) -> Result<ExtraSection, String> {
         if !pts.is_empty() {
             search_series.push(Series {
                 label: match kind {
-                    "cubic" => "cubic: α (waves)".into(),
+                    CandidateKind::Cubic => "cubic: α (waves)".into(),
                     _ => "log asphere: designed half-range (waves of W20)".into(),
                 },
                 points: pts,
@@ -228,14 +220,7 @@ pub fn section(st: &RegimeStudy) -> Result<ExtraSection, String> {
             });
         }
     }
-    let mut search_csv = String::from("design,parameter,value,worst_psnr_db\n");
-    for s in &r.search {
-        search_csv.push_str(&format!(
-            "{},{},{:.6},{:.4}\n",
-            s.kind, s.parameter, s.value, s.worst_psnr_db
-        ));
-    }
-    files.push(("edof_optimisation.csv".into(), search_csv.into_bytes()));
+    files.push(("edof_optimisation.csv".into(), r.search_csv().into_bytes()));
     if !search_series.is_empty() {
         let chart = Chart {
             title: "Mask search: worst-case PSNR over the range".into(),
@@ -269,21 +254,17 @@ pub fn section(st: &RegimeStudy) -> Result<ExtraSection, String> {
         let mut pts: Vec<(f64, f64)> = r
             .regimes
             .iter()
-            .filter(|x| x.0 == i && x.2 == rn0)
-            .map(|x| (x.1, x.3))
+            .filter(|x| x.design == i && x.read_noise_e == rn0)
+            .map(|x| (x.full_well_e, x.worst_psnr_db))
             .collect();
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
         reg_series.push(Series {
             label: c.name.clone(),
             points: pts,
-            dashed: c.kind.starts_with("stopped"),
+            dashed: c.kind.is_stopped(),
         });
     }
-    let mut reg_csv = String::from("design,full_well_e,read_noise_e,worst_psnr_db\n");
-    for (i, fw, rn, w) in &r.regimes {
-        reg_csv.push_str(&format!("{},{fw},{rn},{w:.4}\n", r.candidates[*i].name));
-    }
-    files.push(("edof_regimes.csv".into(), reg_csv.into_bytes()));
+    files.push(("edof_regimes.csv".into(), r.regimes_csv().into_bytes()));
     let chart = Chart {
         title: format!("Worst-case PSNR against light level (read noise {rn0} e⁻)"),
         x_label: "full well = signal at scene value 1 (e⁻)".into(),

@@ -35,7 +35,7 @@ pub fn run(a: &ValidateArgs) -> Result<()> {
     let mut study_pixels = String::new();
     if let Some(e) = &d.edof {
         // the pixels `aperture edof` would use (a [detector] pitch it cannot take is refused here too)
-        let (q, pixel) = super::edof::study_pixels(&d.system)
+        let (q, pixel) = aperture_workflows::edof::study_pixels(&d.system)
             .map_err(|e| anyhow::anyhow!("{}: {e}", a.design.display()))?;
         study_pixels = match pixel {
             aperture::edof::study::DetectorPixel::Point => {

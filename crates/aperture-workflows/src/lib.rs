@@ -11,8 +11,11 @@
 //! Modules in data-flow order:
 //! - [`error`]: the one error type of the workflows, with data.
 //! - [`progress`]: how a long workflow reports its progress.
+//! - [`edof`]: the digital-EDOF study (designs searched, scored over a range
+//!   and a noise-regime map).
 #![deny(missing_docs)]
 
+pub mod edof;
 pub mod error;
 pub mod progress;
 

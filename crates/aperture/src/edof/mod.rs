@@ -6,7 +6,8 @@
 //! [`crate::otf`], so that the two can be checked against each other. Today it
 //! holds the cubic phase plate of wavefront coding ([`cubic`]) and the
 //! logarithmic asphere designed from an object-distance range ([`log_asphere`]),
-//! and the digital-EDOF study: restored quality against object distance ([`study`]).
+//! the digital-EDOF study: restored quality against object distance ([`study`]),
+//! and the one optimiser of its design parameters ([`search`]).
 //!
 //! # Conventions
 //!
@@ -31,6 +32,7 @@
 pub mod cubic;
 pub mod log_asphere;
 pub mod pixel;
+pub mod search;
 pub mod study;
 
 pub use cubic::{

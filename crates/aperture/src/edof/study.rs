@@ -1033,7 +1033,8 @@ pub fn square_cubic_pupil(alpha_waves: f64) -> Pupil {
 /// square cubic pupil of [`square_cubic_pupil`] is scored by
 /// [`restored_quality`] with its own filter at `filter_distance_m`; returns
 /// the `α` with the best worst-case PSNR over `distances_m` and that PSNR
-/// (the first candidate wins ties).
+/// (the first candidate wins ties): the grid stage of the one EDOF
+/// optimiser, [`super::search::grid_then_golden`].
 ///
 /// # Errors
 /// [`Error::InvalidInput`] for an empty or non-finite candidate list, and
@@ -1061,8 +1062,7 @@ pub fn optimise_cubic_alpha(
             "cubic strengths must be finite (waves)",
         ));
     }
-    let mut best: Option<(f64, f64)> = None;
-    for &alpha in candidates_waves {
+    let best = super::search::grid_search(candidates_waves, |alpha| {
         let rows = restored_quality(
             camera,
             &square_cubic_pupil(alpha),
@@ -1070,12 +1070,9 @@ pub fn optimise_cubic_alpha(
             distances_m,
             filter_distance_m,
         )?;
-        let worst = worst_case(&rows).map_or(f64::NEG_INFINITY, |w| w.0);
-        if best.is_none_or(|b| worst > b.1) {
-            best = Some((alpha, worst));
-        }
-    }
-    best.ok_or_else(|| {
+        Ok(worst_case(&rows).map_or(f64::NEG_INFINITY, |w| w.0))
+    })?;
+    best.map(|b| (b.value, b.score)).ok_or_else(|| {
         Error::invalid(
             "candidates_waves",
             "[]",

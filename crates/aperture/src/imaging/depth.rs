@@ -39,7 +39,7 @@ impl DepthMap {
             return Err(Error::invalid(
                 format!("{field} pixel (row {i}, column {j})"),
                 v,
-                "depths are object distances in metres, > 0; use inf for the sky (a point at infinity)",
+                "depths are object distances in metres, positive (> 0); use inf for the sky (a point at infinity)",
             ));
         }
         Ok(DepthMap { z_m })
