@@ -1,0 +1,344 @@
+//! A design's PSFs over the range and its one restoration filter, computed
+//! once and scored under any noise model: planar scenes at each distance,
+//! or a scene with a depth map, layer by layer.
+
+use super::*;
+use crate::error::{require_positive, Error, Result};
+use crate::imaging::formation::FocusedLens;
+use crate::noise::NoiseModel;
+use crate::pupil::Pupil;
+use crate::restore::{
+    convolve_periodic, psnr, ssim, Deconvolver, NoiseLevel, RadialSpectrum, SignalPrior, Wiener,
+};
+use ndarray::Array2;
+use rayon::prelude::*;
+
+/// The PSFs of one design at a list of object distances and its one
+/// restoration filter's PSF, computed once so that the design can be scored
+/// under many noise models (the regime sweep) without recomputing optics.
+#[derive(Debug, Clone)]
+pub struct PsfBank {
+    /// f-number of the design (the camera's `N0`, or larger when stopped down).
+    pub f_number: f64,
+    /// Samples across the pupil actually used (the camera's, or a few more
+    /// when that makes the fast FFT grid exact).
+    pub pupil_samples: usize,
+    /// Whether the PSFs came from the FFT grid (else from the matrix Fourier
+    /// transform).
+    pub fft_grid: bool,
+    /// Signal relative to the camera at `N0`: `(N0/N)²`.
+    pub light: f64,
+    /// Distance the filter is built for (m).
+    pub filter_distance_m: f64,
+    /// Folded, unit-sum PSF at `filter_distance_m`, on the scene's grid.
+    pub filter_psf: Array2<f64>,
+    /// `(distance_m, w20_waves, folded unit-sum PSF)` per distance, in list order.
+    pub entries: Vec<(f64, f64, Array2<f64>)>,
+}
+
+/// One scored distance: its row and the images behind it.
+#[derive(Debug, Clone)]
+pub struct ScoredDistance {
+    /// Distance, defocus and scores.
+    pub row: QualityRow,
+    /// The simulated measurement, divided by the light factor (full-well
+    /// fractions at `N0`), unclipped.
+    pub measured: Array2<f64>,
+    /// The restored image, clipped to `[0, 1]`.
+    pub restored: Array2<f64>,
+}
+
+/// One depth layer's score in [`PsfBank::score_depth_map`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LayerScore {
+    /// Layer distance, defocus and the scores over its pixels (SSIM NaN
+    /// when no full SSIM window is centred in the layer).
+    pub row: QualityRow,
+    /// Pixels in the layer.
+    pub pixels: usize,
+}
+
+/// The score of a scene with a depth map.
+#[derive(Debug, Clone)]
+pub struct DepthScore {
+    /// Layers present in the map, near to far.
+    pub layers: Vec<LayerScore>,
+    /// PSNR of the whole restored image (dB).
+    pub psnr_db: f64,
+    /// Mean SSIM of the whole image.
+    pub ssim: f64,
+    /// The measurement (full-well fractions at `N0`).
+    pub measured: Array2<f64>,
+    /// The restored image, clipped to `[0, 1]`.
+    pub restored: Array2<f64>,
+}
+
+impl PsfBank {
+    /// Computes the PSFs of `pupil` at `f_number` on a scene grid of shape
+    /// `scene_dim` (module doc for the model).
+    ///
+    /// # Errors
+    /// As [`restored_quality`]; also `f_number` below the camera's.
+    pub fn new(
+        camera: &StudyCamera,
+        pupil: &Pupil,
+        f_number: f64,
+        scene_dim: (usize, usize),
+        distances_m: &[f64],
+        filter_distance_m: f64,
+    ) -> Result<Self> {
+        require_positive("f_number", f_number)?;
+        let n0 = camera.lens.f_number;
+        if f_number < n0 * (1.0 - 1e-12) {
+            return Err(Error::invalid(
+                "f_number",
+                f_number,
+                format!("a design cannot open beyond the camera's N0 = {n0}"),
+            ));
+        }
+        check_scene_dim(scene_dim)?;
+        if distances_m.is_empty() {
+            return Err(Error::invalid(
+                "distances_m",
+                "[]",
+                "give at least one object distance",
+            ));
+        }
+        let f = camera.lens.focal_length_m;
+        for z in distances_m {
+            check_distance("distances_m", *z, f)?;
+        }
+        check_distance("filter_distance_m", filter_distance_m, f)?;
+        let design = Design::new(camera, pupil, f_number, scene_dim)?;
+        let engine = design.engine();
+        let filter_psf = design.folded_psf(engine.as_ref(), filter_distance_m, scene_dim)?;
+        let entries = distances_m
+            .par_iter()
+            .map(|&z| {
+                let psf = design.folded_psf(engine.as_ref(), z, scene_dim)?;
+                Ok((z, design.w20(z), psf))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(PsfBank {
+            f_number,
+            pupil_samples: design.pupil.n(),
+            fft_grid: design.fft_plan.is_some(),
+            light: (n0 / f_number).powi(2),
+            filter_distance_m,
+            filter_psf,
+            entries,
+        })
+    }
+
+    /// Scores the bank on `scene` under `noise` (the camera's noise model or
+    /// another one of a regime sweep), keeping the images. The seed of the
+    /// `k`-th distance is `noise.seed + k`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for a scene of another shape than the bank's,
+    /// values outside `[0, 1]` or an invalid noise model.
+    pub fn score_images(
+        &self,
+        scene: &Array2<f64>,
+        noise: &NoiseModel,
+        prior: StudyPrior,
+    ) -> Result<Vec<ScoredDistance>> {
+        check_scene(scene)?;
+        noise.validate()?;
+        if scene.dim() != self.filter_psf.dim() {
+            return Err(Error::invalid(
+                "scene",
+                format!("{:?}", scene.dim()),
+                format!(
+                    "the PSF bank was computed for a {:?} scene",
+                    self.filter_psf.dim()
+                ),
+            ));
+        }
+        let light = self.light;
+        // one filter for every distance, prepared once
+        let wiener = self
+            .filter(scene, noise, prior)?
+            .prepare(&self.filter_psf, scene.dim())?;
+        self.entries
+            .iter()
+            .enumerate()
+            .map(|(k, (z, w20, psf))| {
+                let blurred = convolve_periodic(scene, psf)?.mapv(|v| (v * light).max(0.0));
+                let draw = noise.with_seed(noise.seed.wrapping_add(k as u64));
+                let measured = draw.apply(&blurred)?;
+                let (restored, _) = wiener.restore(&measured)?;
+                let restored = restored.mapv(|v| (v / light).clamp(0.0, 1.0));
+                Ok(ScoredDistance {
+                    row: QualityRow {
+                        distance_m: *z,
+                        w20_waves: *w20,
+                        psnr_db: psnr(&restored, scene, 1.0)?,
+                        ssim: ssim(&restored, scene, 1.0)?,
+                    },
+                    measured: measured.mapv(|v| v / light),
+                    restored,
+                })
+            })
+            .collect()
+    }
+
+    /// Scores the bank on a scene with a depth map (metres per pixel): the
+    /// bank's distances are the layers (every pixel goes to the layer
+    /// nearest in `1/z`), the measurement is the layered formation of
+    /// [`crate::imaging::formation::form_from_depth_map`] (the plain layer
+    /// sum without occlusion, periodic edges, no pixel integration) with the bank's PSFs, then the
+    /// light factor and `noise`; the one filter restores it. Each layer is
+    /// scored over its own pixels (PSNR of the masked error, SSIM averaged
+    /// over the windows centred in it), and the whole image once.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for a depth map of another shape than the
+    /// scene, non-positive or NaN depths, and the errors of
+    /// [`PsfBank::score_images`].
+    pub fn score_depth_map(
+        &self,
+        camera: &StudyCamera,
+        scene: &Array2<f64>,
+        depth_m: &Array2<f64>,
+        noise: &NoiseModel,
+        prior: StudyPrior,
+    ) -> Result<DepthScore> {
+        use crate::imaging::formation::{
+            assign_layers, form_from_depth_map, FormationOptions, LayerSpec,
+        };
+        check_scene(scene)?;
+        noise.validate()?;
+        if depth_m.dim() != scene.dim() {
+            return Err(Error::invalid(
+                "depth",
+                format!("{:?}", depth_m.dim()),
+                format!(
+                    "the depth map must have the scene's shape {:?}",
+                    scene.dim()
+                ),
+            ));
+        }
+        if let Some(((i, j), z)) = depth_m
+            .indexed_iter()
+            .find(|(_, z)| z.is_nan() || **z <= 0.0)
+        {
+            return Err(Error::invalid(
+                "depth",
+                z,
+                format!("pixel ({i}, {j}): depths are object distances in metres, positive (inf allowed)"),
+            ));
+        }
+        let distances: Vec<f64> = self.entries.iter().map(|e| e.0).collect();
+        let spec = LayerSpec::Distances(distances.clone());
+        let assignment = assign_layers(depth_m, &spec)?;
+        let l = &camera.lens;
+        let lens = FocusedLens::new(l.focal_length_m, self.f_number, l.focus_m, l.wavelength_m);
+        let psf_for = |w20: f64| -> Result<Array2<f64>> {
+            self.entries
+                .iter()
+                .min_by(|a, b| (a.1 - w20).abs().total_cmp(&(b.1 - w20).abs()))
+                .map(|e| e.2.clone())
+                .ok_or_else(|| Error::invalid("bank", "empty", "no PSF in the bank"))
+        };
+        let formed = form_from_depth_map(
+            scene,
+            depth_m,
+            camera.sample_m(),
+            &lens,
+            &spec,
+            // the plain layer sum: a single image with a depth map does not
+            // know the background hidden behind near objects, and the
+            // occlusion model darkens a band as wide as the PSF beside every
+            // near edge (wide for coded pupils), which would score the model's
+            // artefact rather than the optics
+            &FormationOptions {
+                occlusion: false,
+                ..FormationOptions::default()
+            },
+            &psf_for,
+        )?;
+        let light = self.light;
+        let wiener = self.filter(scene, noise, prior)?;
+        let measured = noise.apply(&formed.blurred.mapv(|v| (v * light).max(0.0)))?;
+        let (restored, _) = wiener.restore(&measured, &self.filter_psf)?;
+        let restored = restored.mapv(|v| (v / light).clamp(0.0, 1.0));
+        // the assigned layer of each pixel, in the order of the bank's distances
+        let order: Vec<usize> = assignment
+            .distances_m
+            .iter()
+            .map(|z| distances.iter().position(|d| d == z).unwrap_or(0))
+            .collect();
+        let mut layers = Vec::new();
+        for (k, &bank_k) in order.iter().enumerate() {
+            let mask = assignment.index.mapv(|i| i == k);
+            let n = assignment.pixels[k];
+            if n == 0 {
+                continue;
+            }
+            let sse: f64 =
+                ndarray::Zip::from(&restored)
+                    .and(scene)
+                    .and(&mask)
+                    .fold(
+                        0.0,
+                        |acc, r, t, m| if *m { acc + (r - t) * (r - t) } else { acc },
+                    );
+            let mse = sse / n as f64;
+            let psnr_db = if mse > 0.0 {
+                -10.0 * mse.log10()
+            } else {
+                f64::INFINITY
+            };
+            let ssim_v = crate::restore::ssim_masked(&restored, scene, 1.0, &mask)?;
+            let e = &self.entries[bank_k];
+            layers.push(LayerScore {
+                row: QualityRow {
+                    distance_m: e.0,
+                    w20_waves: e.1,
+                    psnr_db,
+                    ssim: ssim_v.unwrap_or(f64::NAN),
+                },
+                pixels: n,
+            });
+        }
+        layers.sort_by(|a, b| a.row.distance_m.total_cmp(&b.row.distance_m));
+        Ok(DepthScore {
+            layers,
+            psnr_db: psnr(&restored, scene, 1.0)?,
+            ssim: ssim(&restored, scene, 1.0)?,
+            measured: measured.mapv(|v| v / light),
+            restored,
+        })
+    }
+
+    /// The one Wiener filter of the design: the noise variance of `noise`
+    /// and the signal prior of `prior` (the scene's spectrum at this light
+    /// level, or a power law fitted to each measurement).
+    fn filter(&self, scene: &Array2<f64>, noise: &NoiseModel, prior: StudyPrior) -> Result<Wiener> {
+        let signal_prior = match prior {
+            StudyPrior::SceneSpectrum => {
+                SignalPrior::Spectrum(RadialSpectrum::measure(&scene.mapv(|v| v * self.light))?)
+            }
+            StudyPrior::FitPowerLaw => SignalPrior::FitPowerLaw,
+        };
+        Ok(Wiener::new(signal_prior, NoiseLevel::Model(*noise)))
+    }
+
+    /// The rows of [`PsfBank::score_images`] without the images.
+    ///
+    /// # Errors
+    /// As [`PsfBank::score_images`].
+    pub fn score(
+        &self,
+        scene: &Array2<f64>,
+        noise: &NoiseModel,
+        prior: StudyPrior,
+    ) -> Result<Vec<QualityRow>> {
+        Ok(self
+            .score_images(scene, noise, prior)?
+            .into_iter()
+            .map(|s| s.row)
+            .collect())
+    }
+}
