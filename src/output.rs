@@ -64,20 +64,4 @@ macro_rules! say {
 }
 
 /// A name reduced to letters, digits, `-` and `_`, safe as part of a file name.
-pub fn file_safe(name: &str) -> String {
-    let s: String = name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if s.is_empty() {
-        "design".into()
-    } else {
-        s
-    }
-}
+pub use aperture_workflows::edof::file_safe;

@@ -26,7 +26,7 @@ mod search;
 mod ser;
 mod summary;
 
-pub use candidates::{Candidate, Parameters};
+pub use candidates::{file_safe, Candidate, Parameters};
 pub use frame::{distances_uniform_in_diopters, study_pixels, Frame};
 pub use kinds::CandidateKind;
 pub use regimes::RegimeRow;
