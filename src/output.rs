@@ -45,5 +45,5 @@ macro_rules! say {
     ($($arg:tt)*) => { $crate::output::say_line(format_args!($($arg)*)) };
 }
 
-/// File-safe names, in one place: the report's own.
-pub use aperture_report::results::file_safe;
+/// A name reduced to letters, digits, `-` and `_`, safe as part of a file name.
+pub use aperture_workflows::table::file_safe;

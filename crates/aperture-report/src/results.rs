@@ -18,24 +18,7 @@ pub struct DesignResult {
     pub focus: ThroughFocusResult,
 }
 
-/// A name reduced to letters, digits, `-` and `_`, safe as part of a file name.
-pub fn file_safe(name: &str) -> String {
-    let s: String = name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if s.is_empty() {
-        "design".into()
-    } else {
-        s
-    }
-}
+pub use aperture_workflows::table::file_safe;
 
 /// File-safe names of the designs, made unique by `_2`, `_3`, … suffixes.
 pub fn file_safe_unique(designs: &[Design]) -> Vec<String> {

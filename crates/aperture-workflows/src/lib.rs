@@ -15,6 +15,8 @@
 //! - [`design_summary`]: the system of a design as the summaries name it.
 //! - [`psf`]: PSF, MTF and metrics of a design at focus.
 //! - [`through_focus`]: the PSF stack over defocus, Strehl and MTF per plane.
+//! - [`edof`]: the digital-EDOF study (designs searched, scored over a range
+//!   and a noise-regime map).
 //! - [`report_edof`]: the architect's report's EDOF study (restored quality
 //!   against distance, one filter per design, the stopped-down lens).
 //! - [`multiaperture`]: a lenslet array against the single aperture (STF,
@@ -26,6 +28,7 @@
 
 pub mod characterise;
 pub mod design_summary;
+pub mod edof;
 pub mod error;
 pub mod multiaperture;
 pub mod progress;

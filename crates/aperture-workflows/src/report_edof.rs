@@ -9,13 +9,12 @@ use crate::{WorkflowError, WorkflowResult};
 use aperture::dof::object_distance_for_w20_m;
 use aperture::edof::study::{
     restored_quality, stopped_down_f_number, stopped_down_quality, worst_case, DetectorPixel,
-    QualityRow, StudyCamera, MIN_BOX_PADDING,
+    QualityRow, StudyCamera,
 };
 use aperture::imaging::formation::FocusedLens;
 use aperture::imaging::targets::siemens_star;
 use aperture::noise::NoiseModel;
 use aperture::pupil::Pupil;
-use aperture::system::System;
 use aperture_io::design::Design;
 
 /// Focus distance of the study (m); the object range spans W20 = +2 … −2 waves about it.
@@ -69,33 +68,6 @@ pub struct EdofStudy {
     pub pixel_note: String,
 }
 
-/// The pixels of the study for a system: the design's `[detector]` pixels
-/// (box pixels of its pitch, padding Q = λN/p) when it has one, else point
-/// samples at λN/Q, as in `aperture edof`.
-///
-/// # Errors
-/// A pitch outside λN/16 … λN/`MIN_BOX_PADDING`.
-pub fn study_pixels(sys: &System) -> WorkflowResult<(f64, DetectorPixel)> {
-    match &sys.detector {
-        Some(d) => {
-            let lambda_n = sys.spectrum.reference_m * sys.f_number;
-            let q = lambda_n / d.pixel_pitch_m;
-            if !(MIN_BOX_PADDING..=16.0).contains(&q) {
-                return Err(WorkflowError::invalid(
-                    "detector.pixel_pitch_um",
-                    crate::table::sig(d.pixel_pitch_m * 1e6),
-                    format!("the EDOF study takes pixels from λ·N/16 = {:.4} µm to 10·λ·N = {:.3} µm at this lens; change the pitch or remove [detector] to point-sample at λ·N/Q", lambda_n / 16.0 * 1e6, lambda_n / MIN_BOX_PADDING * 1e6),
-                ));
-            }
-            let pixel = DetectorPixel::Box {
-                fill_factor: d.fill_factor,
-            };
-            Ok((q, pixel))
-        }
-        None => Ok((sys.sampling.padding, DetectorPixel::Point)),
-    }
-}
-
 /// The pixel model of `c` in words, for the page.
 fn pixel_note(c: &StudyCamera) -> String {
     let p_um = c.sample_m() * 1e6;
@@ -114,7 +86,7 @@ fn camera(d: &Design) -> WorkflowResult<StudyCamera> {
         s.spectrum.reference_m,
     );
     let noise = NoiseModel::new(NOISE.0, NOISE.1, NOISE.2, NOISE.3)?;
-    let (padding, pixel) = study_pixels(s)?;
+    let (padding, pixel) = crate::edof::study_pixels(s)?;
     let samples = s.sampling.pupil_samples.clamp(128, 256);
     Ok(StudyCamera::new(lens, samples, padding, noise).with_pixel(pixel))
 }
