@@ -44,6 +44,3 @@ macro_rules! say {
     () => { $crate::output::say_line(format_args!("")) };
     ($($arg:tt)*) => { $crate::output::say_line(format_args!($($arg)*)) };
 }
-
-/// A name reduced to letters, digits, `-` and `_`, safe as part of a file name.
-pub use aperture_workflows::table::file_safe;

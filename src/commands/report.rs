@@ -8,6 +8,7 @@ use crate::output::{ensure_dir, write_json, write_text};
 use anyhow::Result;
 use aperture_io::design::Design;
 use aperture_io::multiaperture::MultiapertureDesign;
+use aperture_report::build::EdofScene;
 use aperture_report::{build_report, ReportSpec};
 use aperture_workflows::Progress;
 use indicatif::ProgressBar;
@@ -42,6 +43,23 @@ fn load(paths: &[std::path::PathBuf]) -> Result<(Vec<Design>, Vec<MultiapertureD
     Ok((designs, arrays))
 }
 
+/// The scene of the EDOF search section when the first design's `[edof]`
+/// names one (read here: the report library does no file I/O).
+fn edof_scene(design: &Design) -> Result<Option<EdofScene>> {
+    let Some(settings) = &design.edof else {
+        return Ok(None);
+    };
+    let Some(path) = &settings.scene else {
+        return Ok(None);
+    };
+    let sys = &design.system;
+    let sample_m = sys.spectrum.reference_m * sys.f_number / sys.sampling.padding;
+    Ok(Some(EdofScene {
+        image: super::edof::load_scene(settings, sample_m, Default::default())?,
+        note: path.display().to_string(),
+    }))
+}
+
 pub fn run(a: &ReportArgs, max_memory_gb: f64, quiet: bool) -> Result<()> {
     let spec = if a.designs.is_empty() {
         ReportSpec::embedded_defaults(max_memory_gb)?
@@ -49,27 +67,18 @@ pub fn run(a: &ReportArgs, max_memory_gb: f64, quiet: bool) -> Result<()> {
         let (designs, arrays) = load(&a.designs)?;
         ReportSpec::new(designs, arrays, max_memory_gb)?
     };
+    let mut spec = spec;
+    spec.edof_scene = edof_scene(&spec.designs[0])?;
     let bar = Bar(if quiet {
         ProgressBar::hidden()
     } else {
-        ProgressBar::new(spec.steps() + 2)
+        ProgressBar::new(spec.steps())
     });
     bar.0.set_style(
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    // the EDOF search and the superresolution sections are still computed here
-    bar.stage("EDOF: mask search and noise regimes", 0);
-    let regimes = super::report_regimes::run(&spec.designs[0], &ProgressBar::hidden())?;
-    bar.advance(1);
-    let mut extras = vec![super::report_regimes::section(&regimes)
-        .map_err(|e| anyhow::anyhow!("building the EDOF search section: {e}"))?];
-    if !spec.arrays.is_empty() {
-        bar.stage("superresolution of the acceptance array", 0);
-        extras.push(super::report_superres::section());
-        bar.advance(1);
-    }
-    let page = build_report(&spec, extras, &bar)
+    let page = build_report(&spec, Vec::new(), &bar)
         .map_err(|e| anyhow::anyhow!("building the report: {e}"))?;
     bar.0.finish_and_clear();
     for line in &page.console {

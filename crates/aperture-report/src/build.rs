@@ -16,6 +16,7 @@ use aperture_workflows::multiaperture::{analyze, AnalysisSpec};
 use aperture_workflows::psf::{psf, PsfSpec};
 use aperture_workflows::through_focus::{through_focus, ThroughFocusSpec};
 use aperture_workflows::{report_edof, Progress};
+use ndarray::Array2;
 use serde_json::Value;
 
 /// The embedded default designs: a clear f/2 lens, the same lens with a cubic
@@ -35,6 +36,30 @@ pub const DEFAULT_MULTIAPERTURE: (&str, &str) = (
     include_str!("../../../examples/tombo_analysis_a.toml"),
 );
 
+/// The lenslet array of the superresolution section (Brady §10.4 case a on
+/// a 256² fine grid).
+pub const SUPERRES_ARRAY: &str = include_str!("../../../examples/tombo.toml");
+
+/// Side of the fine (reconstruction) grid of the superresolution section.
+pub const SUPERRES_FINE_SIDE: usize = 256;
+
+/// Side of the crop of the embedded scene of the EDOF search section (report
+/// speed).
+pub const EDOF_SCENE_SIDE: usize = 128;
+
+/// Most golden-section steps of the report's EDOF search (report speed).
+pub const EDOF_OPTIMISE_STEPS: usize = 7;
+
+/// The scene of the EDOF search section when the first design names one in
+/// `[edof]` (read by the caller: the report does no file I/O).
+#[derive(Debug, Clone)]
+pub struct EdofScene {
+    /// The scene, values in [0, 1].
+    pub image: Array2<f64>,
+    /// Where it came from, for the page.
+    pub note: String,
+}
+
 /// Defocus planes of the through-focus part: W20 from, to (waves), count.
 pub const W20_RANGE: (f64, f64, usize) = (-2.0, 2.0, 33);
 
@@ -48,6 +73,9 @@ pub struct ReportSpec {
     pub arrays: Vec<MultiapertureDesign>,
     /// Refuse any computation whose memory estimate exceeds this many GB.
     pub max_memory_gb: f64,
+    /// The scene of the EDOF search section: `None` for the centre
+    /// [`EDOF_SCENE_SIDE`]² of the embedded camera image.
+    pub edof_scene: Option<EdofScene>,
 }
 
 impl ReportSpec {
@@ -73,6 +101,7 @@ impl ReportSpec {
             designs,
             arrays,
             max_memory_gb,
+            edof_scene: None,
         })
     }
 
@@ -98,7 +127,7 @@ impl ReportSpec {
 
     /// Progress steps of [`build_report`].
     pub fn steps(&self) -> u64 {
-        (2 * self.designs.len() + self.arrays.len() + 1) as u64
+        (2 * self.designs.len() + self.arrays.len() + 3) as u64
     }
 }
 
@@ -148,8 +177,66 @@ pub fn build_report(
     progress.stage("EDOF study: restored quality against distance", 0);
     let edof = report_edof::run(designs)?;
     progress.advance(1);
+    progress.stage("EDOF: mask search and noise regimes", 0);
+    let mut extras = extras;
+    extras.push(edof_search(spec)?);
+    progress.advance(1);
+    if !spec.arrays.is_empty() {
+        progress.stage("superresolution of the acceptance array", 0);
+        extras.push(superres());
+    }
+    progress.advance(1);
     progress.stage("plots and page", 0);
     render(&results, &arrays, &edof, spec, extras)
+}
+
+/// The EDOF search section: the study of `aperture edof` on the first
+/// design's lens, its `[edof]` settings (at most [`EDOF_OPTIMISE_STEPS`]
+/// golden-section steps) or the defaults.
+fn edof_search(spec: &ReportSpec) -> ReportResult<ReportSection> {
+    let design = &spec.designs[0];
+    let mut settings = design.edof.clone().unwrap_or_default();
+    settings.optimise_steps = settings.optimise_steps.min(EDOF_OPTIMISE_STEPS);
+    let (scene, note) = match &spec.edof_scene {
+        Some(s) => (s.image.clone(), s.note.clone()),
+        None => {
+            let camera = aperture_io::images::embedded_camera()?;
+            let (crop, _) =
+                aperture::imaging::centre_crop(&camera, EDOF_SCENE_SIDE, EDOF_SCENE_SIDE);
+            let n = crop.nrows();
+            (
+                crop,
+                format!("the centre {n}² of the embedded camera image (CC0)"),
+            )
+        }
+    };
+    let study_spec =
+        aperture_workflows::edof::EdofSpec::new(design.clone(), settings, scene, None)?;
+    let study = aperture_workflows::edof::run(&study_spec, &aperture_workflows::Silent)?;
+    sections::edof_search::section(&study, &note)
+}
+
+/// The superresolution section on the centre of the embedded camera image;
+/// a failure becomes a paragraph of the section, never a missing report.
+fn superres() -> ReportSection {
+    let computed = || -> ReportResult<ReportSection> {
+        let d = aperture_io::multiaperture::parse(SUPERRES_ARRAY, "tombo").map_err(|problems| {
+            aperture_io::IoError::Design {
+                path: "(embedded examples/tombo.toml)".into(),
+                problems,
+            }
+        })?;
+        let camera = aperture_io::images::embedded_camera()?;
+        let (scene, _) =
+            aperture::imaging::centre_crop(&camera, SUPERRES_FINE_SIDE, SUPERRES_FINE_SIDE);
+        let c = aperture_workflows::superres::compare_methods(
+            &d,
+            &scene,
+            "examples/tombo.toml on the embedded camera image",
+        )?;
+        sections::superres::section(&c)
+    };
+    computed().unwrap_or_else(|e| sections::superres::not_computed(&e.to_string()))
 }
 
 /// Every section of the computed results, in page order.

@@ -47,11 +47,3 @@ pub enum ReportError {
 
 /// Result of the report crate.
 pub type ReportResult<T> = std::result::Result<T, ReportError>;
-
-/// A bridge for callers that still carry errors as text; removed once every
-/// section returns [`ReportResult`].
-impl From<ReportError> for String {
-    fn from(e: ReportError) -> String {
-        e.to_string()
-    }
-}

@@ -297,10 +297,14 @@ where
         .margin(12)
         .x_label_area_size(42)
         .y_label_area_size(60);
+    // dashed curves are drawn as dashes; the first dashed curve of a chart
+    // is the grey reference, later ones keep their palette colour so that
+    // two dashed curves (stopped and stopped_optimal) are told apart
+    let first_dashed = chart.series.iter().position(|s| s.dashed);
     let style = |i: usize, s: &Series| {
         let c = PALETTE[i % PALETTE.len()];
-        if s.dashed {
-            ShapeStyle::from(&BLACK.mix(0.6)).stroke_width(1)
+        if s.dashed && first_dashed == Some(i) {
+            ShapeStyle::from(&BLACK.mix(0.6)).stroke_width(2)
         } else {
             ShapeStyle::from(&c).stroke_width(2)
         }
@@ -338,7 +342,12 @@ where
                     })
                     .collect();
                 let color = st.color;
-                ctx.draw_series(LineSeries::new(pts, st))
+                let drawn = if s.dashed {
+                    ctx.draw_series(DashedLineSeries::new(pts, 6, 4, st))
+                } else {
+                    ctx.draw_series(LineSeries::new(pts, st))
+                };
+                drawn
                     .map_err(e)?
                     .label(s.label.as_str())
                     .legend(move |(x, y)| {

@@ -3,6 +3,7 @@
 
 pub mod dof;
 pub mod edof;
+pub mod edof_search;
 pub mod mtf;
 pub mod multiaperture;
 pub mod psf;

@@ -109,3 +109,22 @@ pub fn section(c: &MethodComparison) -> ReportResult<ReportSection> {
         after: Some("multiaperture"),
     })
 }
+
+/// The section when its computation failed: the reason as a paragraph, on
+/// the console and in report.json (`superresolution.error`).
+pub fn not_computed(reason: &str) -> ReportSection {
+    ReportSection {
+        section: crate::html::Section {
+            id: ID.into(),
+            title: TITLE.into(),
+            blocks: vec![crate::html::Block::Text(format!("not computed: {reason}"))],
+        },
+        files: Vec::new(),
+        console: vec![format!("superresolution section not computed: {reason}")],
+        json: (
+            "superresolution".into(),
+            serde_json::json!({ "error": reason }),
+        ),
+        after: Some("multiaperture"),
+    }
+}
