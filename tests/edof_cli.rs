@@ -1,4 +1,4 @@
-//! End-to-end tests of `aperture edof` (issue 3 §6–§7): the files it writes,
+//! End-to-end tests of `aperture edof`: the files it writes,
 //! their consistency with each other and with the defocus geometry, the
 //! acceptance case on natural images, and bad input.
 
@@ -170,7 +170,7 @@ fn small_study_writes_consistent_files() {
     assert!(out.join("optimisation.csv").exists());
 }
 
-/// The acceptance case of issue 3 §6 on one scene: the optimised cubic
+/// The acceptance case on one scene: the optimised cubic
 /// mask's worst-case PSNR beats the clear lens's by at least 1.5 dB.
 fn acceptance(scene: Option<&str>) -> Value {
     let dir = tempfile::tempdir().unwrap();

@@ -1,5 +1,5 @@
 //! End-to-end tests of the multiaperture commands beyond the analysis
-//! curves: the depth-of-field gain of the shorter lenslets (issue 4 §4).
+//! curves: the depth-of-field gain of the shorter lenslets (Brady §10.4).
 
 use serde_json::Value;
 use std::path::Path;

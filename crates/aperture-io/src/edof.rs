@@ -1,11 +1,11 @@
 //! The `[edof]` section of a design file: the settings of the digital-EDOF
-//! study run by `aperture edof` (issue 3 §6).
+//! study run by `aperture edof` (after Cossairt, Gupta & Nayar 2013).
 //!
 //! The lens is the design's own `[optics]` (focal length, f-number,
 //! wavelength); the section says where the lens is focused, the object range
 //! to cover, the detector noise, the scene, the restoration prior, which
 //! designs to compare and the noise-regime sweep. Every key is optional; the
-//! defaults are the acceptance case of the issue (a range reaching ±2 waves
+//! defaults are the acceptance case (a range reaching ±2 waves
 //! of W20 about a 2 m focus, 20 000 e⁻ full well, 3 e⁻ read noise, 12 bits).
 //! Paths are relative to the design file.
 
@@ -289,85 +289,115 @@ pub fn validate(raw: &EdofSection, text: &str, base: &Path) -> Result<EdofSettin
         focus_m: c.real("focus_m", &raw.focus_m, 1e-3, 1e6, "m"),
         ..Default::default()
     };
-    let near = c.real("near_m", &raw.near_m, 1e-3, 1e6, "m");
-    let far = match &raw.far_m {
-        Some(v) if v.get_ref().is_infinite() && *v.get_ref() > 0.0 => Some(f64::INFINITY),
-        _ => c.real("far_m", &raw.far_m, 1e-3, 1e6, "m (or inf)"),
-    };
-    match (&raw.near_m, &raw.far_m) {
-        (Some(_), Some(fv)) => {
-            if let (Some(n), Some(f)) = (near, far) {
-                if f <= n {
-                    c.bad("far_m", fv, format!("{f} must be beyond near_m = {n} m"));
+    c.range(raw, &mut s);
+    c.noise(raw, &mut s);
+    c.scene(raw, base, &mut s);
+    c.designs(raw, &mut s);
+    c.regimes(raw, &mut s);
+    if c.problems.is_empty() {
+        Ok(s)
+    } else {
+        Err(c.problems)
+    }
+}
+
+impl Check<'_> {
+    /// The object range: `near_m` and `far_m` (far may be inf), or
+    /// `w20_range_waves`, not both.
+    fn range(&mut self, raw: &EdofSection, s: &mut EdofSettings) {
+        let c = self;
+        let near = c.real("near_m", &raw.near_m, 1e-3, 1e6, "m");
+        let far = match &raw.far_m {
+            Some(v) if v.get_ref().is_infinite() && *v.get_ref() > 0.0 => Some(f64::INFINITY),
+            _ => c.real("far_m", &raw.far_m, 1e-3, 1e6, "m (or inf)"),
+        };
+        match (&raw.near_m, &raw.far_m) {
+            (Some(_), Some(fv)) => {
+                if let (Some(n), Some(f)) = (near, far) {
+                    if f <= n {
+                        c.bad("far_m", fv, format!("{f} must be beyond near_m = {n} m"));
+                    }
+                    s.range = EdofRange::Distances {
+                        near_m: n,
+                        far_m: f,
+                    };
                 }
-                s.range = EdofRange::Distances {
-                    near_m: n,
-                    far_m: f,
-                };
+                if let Some(w) = &raw.w20_range_waves {
+                    c.bad(
+                        "w20_range_waves",
+                        w,
+                        "give either near_m and far_m or w20_range_waves, not both".into(),
+                    );
+                }
             }
-            if let Some(w) = &raw.w20_range_waves {
+            (Some(v), None) | (None, Some(v)) => c.bad(
+                if raw.near_m.is_some() {
+                    "near_m"
+                } else {
+                    "far_m"
+                },
+                v,
+                "give both near_m and far_m (or neither, and w20_range_waves)".into(),
+            ),
+            (None, None) => {
+                if let Some(w) =
+                    c.real("w20_range_waves", &raw.w20_range_waves, 0.05, 50.0, "waves")
+                {
+                    s.range = EdofRange::W20 { waves: w };
+                }
+            }
+        }
+    }
+
+    /// Distances, threshold and the detector noise.
+    fn noise(&mut self, raw: &EdofSection, s: &mut EdofSettings) {
+        let c = self;
+        if let Some(n) = c.int("distances", &raw.distances, 2, 101) {
+            s.distances = n as usize;
+        }
+        if let Some(t) = c.real("threshold_db", &raw.threshold_db, 0.0, 100.0, "dB") {
+            s.threshold_db = t;
+        }
+        if let Some(v) = c.real("full_well_e", &raw.full_well_e, 1.0, 1e9, "e⁻") {
+            s.full_well_e = v;
+        }
+        if let Some(v) = c.real("read_noise_e", &raw.read_noise_e, 0.0, 1e6, "e⁻") {
+            s.read_noise_e = v;
+        }
+        if let Some(v) = c.int("bits", &raw.bits, 1, 24) {
+            s.bits = v as u32;
+        }
+        if let Some(v) = c.int("seed", &raw.seed, 0, i64::MAX) {
+            s.seed = v as u64;
+        }
+    }
+
+    /// The scene: a file (relative to the design file), a target, its size
+    /// and the restoration prior.
+    fn scene(&mut self, raw: &EdofSection, base: &Path, s: &mut EdofSettings) {
+        let c = self;
+        if let Some(p) = &raw.scene {
+            s.scene = Some(base.join(p.get_ref()));
+        }
+        if let Some(t) = &raw.target {
+            if TARGETS.contains(&t.get_ref().as_str()) {
+                s.target = t.get_ref().clone();
+            } else {
                 c.bad(
-                    "w20_range_waves",
-                    w,
-                    "give either near_m and far_m or w20_range_waves, not both".into(),
+                    "target",
+                    t,
+                    format!(
+                        "\"{}\" is not a target: use one of {TARGETS:?}",
+                        t.get_ref()
+                    ),
                 );
             }
         }
-        (Some(v), None) | (None, Some(v)) => c.bad(
-            if raw.near_m.is_some() {
-                "near_m"
-            } else {
-                "far_m"
-            },
-            v,
-            "give both near_m and far_m (or neither, and w20_range_waves)".into(),
-        ),
-        (None, None) => {
-            if let Some(w) = c.real("w20_range_waves", &raw.w20_range_waves, 0.05, 50.0, "waves") {
-                s.range = EdofRange::W20 { waves: w };
-            }
+        if let Some(n) = c.int("scene_size", &raw.scene_size, 16, 4096) {
+            s.scene_size = Some(n as usize);
         }
-    }
-    if let Some(n) = c.int("distances", &raw.distances, 2, 101) {
-        s.distances = n as usize;
-    }
-    if let Some(t) = c.real("threshold_db", &raw.threshold_db, 0.0, 100.0, "dB") {
-        s.threshold_db = t;
-    }
-    if let Some(v) = c.real("full_well_e", &raw.full_well_e, 1.0, 1e9, "e⁻") {
-        s.full_well_e = v;
-    }
-    if let Some(v) = c.real("read_noise_e", &raw.read_noise_e, 0.0, 1e6, "e⁻") {
-        s.read_noise_e = v;
-    }
-    if let Some(v) = c.int("bits", &raw.bits, 1, 24) {
-        s.bits = v as u32;
-    }
-    if let Some(v) = c.int("seed", &raw.seed, 0, i64::MAX) {
-        s.seed = v as u64;
-    }
-    if let Some(p) = &raw.scene {
-        s.scene = Some(base.join(p.get_ref()));
-    }
-    if let Some(t) = &raw.target {
-        if TARGETS.contains(&t.get_ref().as_str()) {
-            s.target = t.get_ref().clone();
-        } else {
-            c.bad(
-                "target",
-                t,
-                format!(
-                    "\"{}\" is not a target: use one of {TARGETS:?}",
-                    t.get_ref()
-                ),
-            );
-        }
-    }
-    if let Some(n) = c.int("scene_size", &raw.scene_size, 16, 4096) {
-        s.scene_size = Some(n as usize);
-    }
-    if let Some(p) = &raw.prior {
-        match p.get_ref().as_str() {
+        if let Some(p) = &raw.prior {
+            match p.get_ref().as_str() {
             "scene_spectrum" | "power_law" => s.prior = p.get_ref().clone(),
             other => c.bad(
                 "prior",
@@ -375,56 +405,62 @@ pub fn validate(raw: &EdofSection, text: &str, base: &Path) -> Result<EdofSettin
                 format!("\"{other}\" is not a prior: use \"scene_spectrum\" (measured radial spectrum) or \"power_law\" (fitted 1/f^β)"),
             ),
         }
-    }
-    if let Some(d) = &raw.designs {
-        let list = d.get_ref();
-        if list.is_empty() {
-            c.bad(
-                "designs",
-                d,
-                format!("is empty: list some of {DESIGN_KINDS:?}"),
-            );
         }
-        for k in list {
-            if !DESIGN_KINDS.contains(&k.as_str()) {
+    }
+
+    /// The compared designs and their searched parameters.
+    fn designs(&mut self, raw: &EdofSection, s: &mut EdofSettings) {
+        let c = self;
+        if let Some(d) = &raw.designs {
+            let list = d.get_ref();
+            if list.is_empty() {
                 c.bad(
                     "designs",
                     d,
-                    format!("\"{k}\" is not a design kind: use {DESIGN_KINDS:?}"),
+                    format!("is empty: list some of {DESIGN_KINDS:?}"),
                 );
             }
+            for k in list {
+                if !DESIGN_KINDS.contains(&k.as_str()) {
+                    c.bad(
+                        "designs",
+                        d,
+                        format!("\"{k}\" is not a design kind: use {DESIGN_KINDS:?}"),
+                    );
+                }
+            }
+            s.designs = list.clone();
         }
-        s.designs = list.clone();
+        if let Some(v) = c.real("coc_um", &raw.coc_um, 1e-3, 1e4, "µm") {
+            s.coc_m = Some(v * 1e-6);
+        }
+        if let Some(v) = c.interval("cubic_alpha_waves", &raw.cubic_alpha_waves, 0.0, 200.0) {
+            s.cubic_alpha_waves = v;
+        }
+        if let Some(v) = c.interval(
+            "log_asphere_span_waves",
+            &raw.log_asphere_span_waves,
+            0.05,
+            50.0,
+        ) {
+            s.log_asphere_span_waves = v;
+        }
+        if let Some(n) = c.int("optimise_steps", &raw.optimise_steps, 1, 64) {
+            s.optimise_steps = n as usize;
+        }
     }
-    if let Some(v) = c.real("coc_um", &raw.coc_um, 1e-3, 1e4, "µm") {
-        s.coc_m = Some(v * 1e-6);
-    }
-    if let Some(v) = c.interval("cubic_alpha_waves", &raw.cubic_alpha_waves, 0.0, 200.0) {
-        s.cubic_alpha_waves = v;
-    }
-    if let Some(v) = c.interval(
-        "log_asphere_span_waves",
-        &raw.log_asphere_span_waves,
-        0.05,
-        50.0,
-    ) {
-        s.log_asphere_span_waves = v;
-    }
-    if let Some(n) = c.int("optimise_steps", &raw.optimise_steps, 1, 64) {
-        s.optimise_steps = n as usize;
-    }
-    if let Some(v) = c.list("regimes_full_well_e", &raw.regimes_full_well_e, 1.0, 1e9) {
-        s.regimes_full_well_e = v;
-    }
-    if let Some(v) = c.list("regimes_read_noise_e", &raw.regimes_read_noise_e, 0.0, 1e6) {
-        s.regimes_read_noise_e = v;
-    }
-    if let Some(b) = &raw.regimes_reoptimise {
-        s.regimes_reoptimise = *b.get_ref();
-    }
-    if c.problems.is_empty() {
-        Ok(s)
-    } else {
-        Err(c.problems)
+
+    /// The noise-regime sweep.
+    fn regimes(&mut self, raw: &EdofSection, s: &mut EdofSettings) {
+        let c = self;
+        if let Some(v) = c.list("regimes_full_well_e", &raw.regimes_full_well_e, 1.0, 1e9) {
+            s.regimes_full_well_e = v;
+        }
+        if let Some(v) = c.list("regimes_read_noise_e", &raw.regimes_read_noise_e, 0.0, 1e6) {
+            s.regimes_read_noise_e = v;
+        }
+        if let Some(b) = &raw.regimes_reoptimise {
+            s.regimes_reoptimise = *b.get_ref();
+        }
     }
 }

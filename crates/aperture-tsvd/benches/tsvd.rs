@@ -1,4 +1,4 @@
-//! Benchmark of issue 4 §6 truncated SVD: the thin SVD of the 2025 × 2500
+//! Benchmark of the truncated SVD (Hansen, BIT 27, 1987): the thin SVD of the 2025 × 2500
 //! point-scan matrix of a 3×3 array (50×50 object, 15×15 sub-images of
 //! 3-pixel boxes, Gaussian blur σ = 1 object pixel, zero boundary), set
 //! beside `numpy.linalg.svd(full_matrices=False)` by

@@ -1,4 +1,4 @@
-//! Truncated SVD of a characterised forward matrix (issue 4 §3): the SVD
+//! Truncated SVD of a characterised forward matrix (Hansen, BIT 27, 1987): the SVD
 //! against identities and analytic singular values, TSVD against the
 //! pseudo-inverse on a noisy point-scan system, the reduced model against a
 //! static bias, and the reporting of ill-conditioning.

@@ -54,7 +54,7 @@ pub struct TomboDesign {
 }
 
 impl TomboDesign {
-    /// The acceptance case of issue 4 §4 for sub-images of `lowres`: 4×4
+    /// The acceptance case (Brady §10.4, a 4×4 TOMBO array) for sub-images of `lowres`: 4×4
     /// sub-imagers at `M = 0.25`, cutoff 1.5 cycles per low-resolution pixel,
     /// box pixels (ff = 1), 40 dB.
     pub fn acceptance(lowres: (usize, usize), seed: u64) -> Self {
