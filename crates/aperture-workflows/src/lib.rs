@@ -11,12 +11,14 @@
 //! Modules in data-flow order:
 //! - [`error`]: the one error type of the workflows, with data.
 //! - [`progress`]: how a long workflow reports its progress.
+//! - [`dof`]: thin-lens depth of field (hyperfocal distance, near and far limits, depth of focus).
 //! - [`tombo`]: the TOMBO lenslet array as a simulation design.
 //! - [`superres`]: register → reconstruct several low-resolution frames into one image.
 //! - [`characterise`]: the measurement matrix of a lenslet array, its SVD and truncated-SVD reconstructions.
 #![deny(missing_docs)]
 
 pub mod characterise;
+pub mod dof;
 pub mod error;
 pub mod progress;
 pub mod superres;
