@@ -811,6 +811,52 @@ fn two_plane_depth_records_the_parallax_spread_and_warns() {
     assert!(!stderr.contains("warning"), "{stderr}");
 }
 
+/// The sky (`inf` in the depth map) has zero parallax: an all-sky map gives
+/// the designed shifts and the frames of the capture without depth, with the
+/// reference distance written "inf"; a map half at 2 m, half sky has the
+/// reference distance 1/mean(1/z) = 1/(0.5/2 + 0) = 4 m. (Once refused, now
+/// the one rule of aperture::imaging::depth::DepthMap, shared with edof.)
+#[test]
+fn a_depth_map_with_the_sky_runs_with_zero_parallax_there() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let design = tombo_design(d, "t", CAMERA);
+    let scene_p = save_npy(d, "scene.npy", &test_scene((64, 64)));
+    let (plain, _, _) = simulate_ok(d, &design, &scene_p, "plain", &[]);
+    let sky = save_npy(
+        d,
+        "sky.npy",
+        &ndarray::Array2::from_elem((64, 64), f64::INFINITY),
+    );
+    let (o, s, stderr) = simulate_ok(d, &design, &scene_p, "sky", &["--depth", &sky]);
+    assert_eq!(s["depth"]["reference_m"], "inf");
+    assert_eq!(s["depth"]["far_m"], "inf");
+    assert!(!stderr.contains("warning"), "{stderr}");
+    for (k, (sx, sy)) in shifts_of(&o).into_iter().enumerate() {
+        let (a, b) = ((k / 4) as f64, (k % 4) as f64);
+        assert!(
+            (sx - b / 4.0).abs() < 1e-12 && (sy - a / 4.0).abs() < 1e-12,
+            "frame {k}"
+        );
+    }
+    for (k, (f, g)) in frames_of(&o).iter().zip(frames_of(&plain)).enumerate() {
+        assert_eq!(max_abs_diff(f, &g), 0.0, "frame {k}");
+    }
+    let half =
+        ndarray::Array2::from_shape_fn((64, 64), |(_, j)| if j < 32 { 2.0 } else { f64::INFINITY });
+    let half_p = save_npy(d, "half.npy", &half);
+    let (o, s, _) = simulate_ok(d, &design, &scene_p, "half", &["--depth", &half_p]);
+    assert_eq!(s["depth"]["reference_m"].as_f64(), Some(4.0));
+    assert_eq!(s["depth"]["near_m"].as_f64(), Some(2.0));
+    for (k, (sx, sy)) in shifts_of(&o).into_iter().enumerate() {
+        let (ex, ey) = expected_shift(k, 4.0);
+        assert!(
+            (sx - ex).abs() < 1e-8 && (sy - ey).abs() < 1e-8,
+            "frame {k}"
+        );
+    }
+}
+
 #[test]
 fn the_depth_map_is_cropped_with_the_scene_and_continuous_maps_are_layered() {
     let dir = tempfile::tempdir().unwrap();
@@ -969,12 +1015,14 @@ fn simulate_depth_and_fixed_pattern_bad_input_exits_2_and_writes_nothing() {
     // another shape
     let p = save_npy(d, "shape.npy", &ndarray::Array2::from_elem((60, 64), 2.0));
     run(&design, &["--depth", &p], &["--depth", "60×64", "64×64"]);
-    // negative, zero, NaN, infinite distances
+    // negative, zero, NaN and −∞ distances (+∞ is the sky and runs: see
+    // `a_depth_map_with_the_sky_runs_with_zero_parallax_there`; the capture
+    // and the EDOF study share the one rule of aperture::imaging::depth::DepthMap)
     for (name, v, shown) in [
         ("neg.npy", -1.0, "-1"),
         ("zero.npy", 0.0, "is 0"),
         ("nan.npy", f64::NAN, "NaN"),
-        ("inf.npy", f64::INFINITY, "inf"),
+        ("minf.npy", f64::NEG_INFINITY, "-inf"),
     ] {
         let p = with(name, (5, 7), v);
         run(

@@ -1,124 +1,82 @@
-//! The options of `multiaperture simulate` beyond the plain capture: a depth
-//! map seen with each lenslet's parallax (`--depth`) and fixed-pattern
-//! non-uniformity with its flat field (`--fixed-pattern`,
-//! `--write-flat-field`). Everything here is checked and computed before
-//! the command writes anything.
-//!
-//! ## Parallax (conventions of [`aperture::superres::simulate`])
-//! Lenslet `k = a·n + b` (row `a`, column `b` of the `n × n` array) sits at
-//! the baseline `(bx, by) = (b·p, a·p)` from the reference lenslet 0, `p` the
-//! lens pitch (`[camera] lens_pitch_mm`). An object at range `z` is seen by
-//! it displaced by the parallax
-//!
-//! `d = −(bx, by)·f/(z·Δ)` low-resolution pixels,
-//!
-//! with `f = M·F` the lenslet focal length (`[camera] focal_length_mm` times
-//! `[multiaperture] magnification`) and `Δ = pixel_pitch_lambda_fnum·λ·N`
-//! the pixel pitch. The sign is that of the upright image (object
-//! orientation): the content moves opposite to the baseline, i.e. towards
-//! −x for a lenslet to the right of the reference. The shift of frame `k`
-//! is its designed sub-pixel shift plus `d`; at infinite range only the
-//! designed shift remains.
-//!
-//! One global shift per frame (what `superres` assumes) then holds for one
-//! range only. The command writes the shifts of the *reference distance*
-//! `z_ref = 1/mean(1/z)` over the depth map's pixels: the parallax is linear
-//! in `1/z`, so its parallax is the pixel mean of the parallax, the single
-//! shift per frame with the least mean squared error over the scene.
+//! `aperture multiaperture simulate`: reads the design, the scene and the
+//! depth map, builds the [`SimulateSpec`], calls
+//! [`aperture_workflows::tombo::simulate`] (lenslet geometry, parallax,
+//! fixed pattern: see [`aperture_workflows::tombo::depth`]) and writes the
+//! frames, `shifts.csv`, the truth, the flat field and `summary.json`.
+//! Everything is checked and computed before the first write.
 
+use crate::cli::{FrameFormat, SimulateArgs};
+use crate::output::{ensure_dir, write_json, write_text};
 use anyhow::{bail, Context, Result};
-use aperture::superres::simulate::MAX_DEPTH_LAYERS;
-use aperture::superres::{parallax_shifts_px, FixedPattern, Parallax, Shift};
-use aperture_io::multiaperture::MultiapertureDesign;
+use aperture_workflows::tombo::{
+    depth_map, simulate, Capture, CaptureSummary, DepthSpec, FixedPatternSpec, FlatFieldFiles,
+    LensletGeometry, SimulateSpec, Warning,
+};
 use ndarray::{Array2, Array3};
-use serde_json::{json, Value};
-use std::path::{Path, PathBuf};
+use serde::Serialize;
+use std::path::Path;
 
-use crate::output::sig;
-
-/// Largest spread of the parallax over the depth map (low-resolution
-/// pixels) for which one global shift per frame is accepted without a
-/// warning.
-pub const PARALLAX_SPREAD_LIMIT_PX: f64 = 0.5;
-
-/// The lenslet geometry of a design in SI units.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LensletGeometry {
-    /// Centre-to-centre spacing of neighbouring lenslets `p` (m).
-    pub lens_pitch_m: f64,
-    /// Lenslet focal length `f = M·F` (m).
-    pub focal_m: f64,
-    /// Pixel pitch `Δ = pixel_pitch_lambda_fnum·λ·N` (m).
-    pub pixel_pitch_m: f64,
+/// `summary.json` of `multiaperture simulate`: the capture's numbers with
+/// the command's own fields.
+#[derive(Serialize)]
+struct Summary<'a> {
+    design: &'a str,
+    #[serde(flatten)]
+    capture: &'a CaptureSummary,
+    scene_crop: SceneCrop,
+    frame_format: FrameFormat,
+    samples_clamped_to_0_1: usize,
+    warnings: &'a [Warning],
 }
 
-/// The lenslet geometry of `d`, from its `[camera]` section.
-///
-/// # Errors
-/// When `[camera]` or its `lens_pitch_mm` is missing (the message names the
-/// key and, for lenslets that touch, the value to give).
-pub fn lenslet_geometry(d: &MultiapertureDesign, design_path: &Path) -> Result<LensletGeometry> {
-    let Some(c) = &d.camera else {
+/// Where the scene was cropped.
+#[derive(Serialize)]
+struct SceneCrop {
+    source: String,
+    offset: [usize; 2],
+}
+
+fn write_frame(path: &Path, a: &Array2<f64>, format: FrameFormat) -> Result<()> {
+    match format {
+        FrameFormat::Tiff32 => aperture_io::images::write_tiff_f32(path, a)?,
+        FrameFormat::Png16 => {
+            aperture_io::images::write_png(
+                path,
+                a,
+                aperture_io::images::IntDepth::Sixteen,
+                0.0,
+                1.0,
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// The scene of `--scene`, checked to lie in [0, 1].
+fn read_scene(a: &SimulateArgs) -> Result<Array2<f64>> {
+    let scene = crate::color::read_one(&a.scene, a.color.mode(), "multiaperture simulate")?;
+    if let Some(((i, j), v)) = scene
+        .indexed_iter()
+        .find(|(_, v)| !(0.0..=1.0).contains(*v))
+    {
         bail!(
-            "--depth needs the physical lenslets, but {} has no [camera] section; add one with focal_length_mm (the reference lens F; lenslets M·F), f_number, wavelength_nm (the pixel pitch is pixel_pitch_lambda_fnum·λ·N) and lens_pitch_mm (the lenslet spacing); see docs/design-file.md",
-            design_path.display()
+            "--scene {}: pixel ({i}, {j}) = {v} is outside [0, 1]; scale the scene to [0, 1]",
+            a.scene.display()
         );
-    };
-    let m = d.system.magnification();
-    let focal_m = m * c.focal_length_m;
-    let Some(lens_pitch_m) = c.lens_pitch_m else {
-        bail!(
-            "--depth needs camera.lens_pitch_mm (the centre-to-centre spacing of neighbouring lenslets, mm, the parallax baseline), which {} does not give; add it to [camera] (lenslets of diameter M·F/N that touch have lens_pitch_mm = {})",
-            design_path.display(),
-            sig(focal_m / c.f_number * 1e3)
-        );
-    };
-    Ok(LensletGeometry {
-        lens_pitch_m,
-        focal_m,
-        pixel_pitch_m: d.system.pixel_pitch_lambda_fnum() * c.wavelength_m * c.f_number,
-    })
+    }
+    Ok(scene)
 }
 
-/// A checked depth map on the fine grid and what it implies for the shifts.
-#[derive(Debug, Clone)]
-pub struct DepthSetup {
-    /// The file given.
-    pub path: PathBuf,
-    /// Object distance of each fine pixel (m), cropped as the scene and, for
-    /// more than [`MAX_DEPTH_LAYERS`] distinct distances, quantised.
-    pub range_m: Array2<f64>,
-    /// The geometry.
-    pub geometry: LensletGeometry,
-    /// The parallax model handed to the simulation.
-    pub parallax: Parallax,
-    /// Nearest and farthest distance of the map (m).
-    pub near_m: f64,
-    /// Farthest distance (m).
-    pub far_m: f64,
-    /// The reference distance `1/mean(1/z)` (m).
-    pub reference_m: f64,
-    /// Distinct distances simulated.
-    pub layers: usize,
-    /// True when the map was quantised into layers even in `1/z`.
-    pub quantised: bool,
-}
-
-/// Reads `--depth`: a 2D float `.npy` of object distances (m), either of the
-/// scene's shape `full` (then centre-cropped as the scene was, to `fine`) or
-/// already of the cropped shape `fine`.
-///
-/// # Errors
-/// A missing or unreadable file, a non-2D or non-float array, another
-/// shape, or a distance that is not finite and positive; each message names
-/// `--depth`, the value and the fix.
-pub fn load_depth(
+/// Reads `--depth` (a 2D float `.npy` of object distances in metres) and
+/// checks it against the one depth rule: `> 0`, `inf` = the sky. (Before,
+/// `simulate` refused `inf`; the EDOF study and the capture now share the
+/// rule of `aperture::imaging::depth::DepthMap`.)
+fn read_depth(
     path: &Path,
-    full: (usize, usize),
-    fine: (usize, usize),
-    geometry: LensletGeometry,
-    frames_per_axis: usize,
-) -> Result<DepthSetup> {
+    d: &aperture_io::multiaperture::MultiapertureDesign,
+    design: &Path,
+) -> Result<DepthSpec> {
+    let geometry = LensletGeometry::of(d, &design.display().to_string())?;
     if !path.is_file() {
         bail!(
             "--depth {}: no such file; give the path of a .npy depth map (2D float, object distances in metres, one per scene pixel)",
@@ -131,206 +89,145 @@ pub fn load_depth(
             path.display()
         )
     })?;
-    if let Some(((i, j), v)) = z
-        .indexed_iter()
-        .find(|(_, v)| !(v.is_finite() && **v > 0.0))
-    {
-        bail!(
-            "--depth {}: pixel (row {i}, column {j}) is {v}; every depth must be a finite object distance in metres, > 0 (give far background a large finite distance: its parallax is then ≈ 0)",
-            path.display()
-        );
-    }
-    let z = if z.dim() == fine {
-        z
-    } else if z.dim() == full {
-        super::scenes::centre_crop(&z, fine.0, fine.1).0
-    } else {
-        bail!(
-            "--depth {}: shape {}×{} does not match the scene: give one distance per scene pixel, {}×{} (it is then centre-cropped as the scene is, to {}×{}), or the cropped {}×{}",
-            path.display(),
-            z.nrows(),
-            z.ncols(),
-            full.0,
-            full.1,
-            fine.0,
-            fine.1,
-            fine.0,
-            fine.1
-        );
-    };
-    let mut distinct: Vec<f64> = z.iter().copied().collect();
-    distinct.sort_by(f64::total_cmp);
-    distinct.dedup();
-    let quantised = distinct.len() > MAX_DEPTH_LAYERS;
-    let range_m = if quantised {
-        // layers even in 1/z are even in parallax
-        let spec = aperture::imaging::formation::LayerSpec::EvenDiopters {
-            count: MAX_DEPTH_LAYERS,
-        };
-        let layers = aperture::imaging::formation::assign_layers(&z, &spec)?;
-        layers.index.mapv(|k| layers.distances_m[k])
-    } else {
-        z
-    };
-    let layers = if quantised {
-        let mut d: Vec<f64> = range_m.iter().copied().collect();
-        d.sort_by(f64::total_cmp);
-        d.dedup();
-        d.len()
-    } else {
-        distinct.len()
-    };
-    let near_m = range_m.iter().copied().fold(f64::INFINITY, f64::min);
-    let far_m = range_m.iter().copied().fold(0.0, f64::max);
-    let inv_mean = range_m.iter().map(|z| 1.0 / z).sum::<f64>() / range_m.len() as f64;
-    let parallax = Parallax::grid(
-        frames_per_axis,
-        geometry.lens_pitch_m,
-        geometry.focal_m,
-        geometry.pixel_pitch_m,
-    );
-    Ok(DepthSetup {
-        path: path.to_path_buf(),
-        range_m,
+    let file = path.display().to_string();
+    Ok(DepthSpec {
+        map: depth_map(&format!("--depth {file}"), z)?,
+        file,
         geometry,
-        parallax,
-        near_m,
-        far_m,
-        reference_m: 1.0 / inv_mean,
-        layers,
-        quantised,
     })
 }
 
-impl DepthSetup {
-    /// Parallax of every lenslet at range `z_m` (low-resolution pixels).
-    fn parallax_at(&self, z_m: f64) -> Result<Vec<Shift>> {
-        Ok(parallax_shifts_px(
-            &self.parallax.baselines_m,
-            self.parallax.focal_m,
-            z_m,
-            self.parallax.pitch_m,
-        )?)
+/// Writes the frames, shifts.csv, the truth and (with `--write-flat-field`)
+/// the flat field; returns the samples outside [0, 1] in the frames.
+fn write_capture(a: &SimulateArgs, cap: &Capture) -> Result<usize> {
+    let ext = match a.format {
+        FrameFormat::Tiff32 => "tiff",
+        FrameFormat::Png16 => "png",
+    };
+    ensure_dir(&a.out)?;
+    let mut shifts_csv = String::from("frame,file,dx_px,dy_px\n");
+    let mut clamped = 0usize;
+    for (k, (f, sh)) in cap.frames.iter().zip(&cap.shifts).enumerate() {
+        let name = format!("frame_{k:02}.{ext}");
+        clamped += f.iter().filter(|v| !(0.0..=1.0).contains(*v)).count();
+        write_frame(&a.out.join(&name), f, a.format)?;
+        shifts_csv.push_str(&format!("{k},{name},{:.9},{:.9}\n", sh.dx_px, sh.dy_px));
     }
-
-    /// The shift of each frame for the reference distance: the designed
-    /// shift plus the parallax there (what `shifts.csv` states).
-    ///
-    /// # Errors
-    /// As [`parallax_shifts_px`].
-    pub fn reference_shifts(&self, design: &[Shift]) -> Result<Vec<Shift>> {
-        Ok(design
-            .iter()
-            .zip(self.parallax_at(self.reference_m)?)
-            .map(|(s, p)| Shift::new(s.dx_px + p.dx_px, s.dy_px + p.dy_px))
-            .collect())
+    write_text(&a.out.join("shifts.csv"), &shifts_csv)?;
+    aperture_io::images::write_png(
+        &a.out.join("truth.png"),
+        &cap.truth,
+        aperture_io::images::IntDepth::Sixteen,
+        0.0,
+        1.0,
+    )?;
+    aperture_io::images::write_tiff_f32(&a.out.join("truth.tiff"), &cap.truth)?;
+    if let (Some(p), true) = (&cap.fixed_pattern, a.write_flat_field) {
+        aperture_io::arrays::write_npy3(&a.out.join("gain.npy"), &stack(&p.gain))?;
+        aperture_io::arrays::write_npy3(&a.out.join("offset.npy"), &stack(&p.offset))?;
     }
+    Ok(if a.format == FrameFormat::Tiff32 {
+        0
+    } else {
+        clamped
+    })
+}
 
-    /// The `depth` block of `summary.json` and the warning, if any, when
-    /// the parallax spread exceeds [`PARALLAX_SPREAD_LIMIT_PX`].
-    ///
-    /// # Errors
-    /// As [`parallax_shifts_px`].
-    pub fn summary(&self, design: &[Shift]) -> Result<(Value, Option<String>)> {
-        let near = self.parallax_at(self.near_m)?;
-        let far = self.parallax_at(self.far_m)?;
-        let refp = self.parallax_at(self.reference_m)?;
-        let norm = |a: &Shift, b: &Shift| (a.dx_px - b.dx_px).hypot(a.dy_px - b.dy_px);
-        let mut spread = (0.0f64, 0usize);
-        let mut worst_error = 0.0f64;
-        let mut lenslets = Vec::new();
-        for (k, ((s, (n, f)), r)) in design
-            .iter()
-            .zip(near.iter().zip(&far))
-            .zip(&refp)
-            .enumerate()
-        {
-            let sp = norm(n, f);
-            if sp > spread.0 {
-                spread = (sp, k);
+/// The console lines of `multiaperture simulate`.
+fn print_capture(a: &SimulateArgs, snr_db: f64, s: &CaptureSummary) {
+    crate::say!(
+        "{} frames of {}×{} (scale {}, cutoff {:.3} cycles/pixel, {} dB, σ = {:.3e}) written to {}",
+        s.frames,
+        s.lowres[0],
+        s.lowres[1],
+        s.scale,
+        s.optical_cutoff_cyc_per_lowres_px.unwrap_or(0.0),
+        snr_db,
+        s.noise_sigma,
+        a.out.display()
+    );
+    if let Some(z) = &s.depth {
+        crate::say!(
+            "depth {} … {} m in {} layer(s): parallax spread {:.3} px; shifts.csv for the reference distance {} m",
+            crate::output::sig(z.near_m),
+            crate::output::sig(z.far_m),
+            z.layers,
+            crate::output::sig(z.parallax_spread_px),
+            crate::output::sig(z.reference_m)
+        );
+    }
+    if let Some(p) = &s.fixed_pattern {
+        crate::say!(
+            "fixed pattern: gain std {}, offset std {}{}",
+            p.gain_std,
+            p.offset_std,
+            if a.write_flat_field {
+                " (flat field in gain.npy, offset.npy)"
+            } else {
+                ""
             }
-            worst_error = worst_error.max(norm(n, r)).max(norm(f, r));
-            let (bx, by) = self.parallax.baselines_m[k];
-            lenslets.push(json!({
-                "frame": k,
-                "baseline_mm": [sig(bx * 1e3), sig(by * 1e3)],
-                "design_shift_px": [sig(s.dx_px), sig(s.dy_px)],
-                "parallax_near_px": [sig(n.dx_px), sig(n.dy_px)],
-                "parallax_far_px": [sig(f.dx_px), sig(f.dy_px)],
-                "parallax_reference_px": [sig(r.dx_px), sig(r.dy_px)],
-                "shift_px": [sig(s.dx_px + r.dx_px), sig(s.dy_px + r.dy_px)],
-                "spread_px": sig(sp),
-            }));
-        }
-        let valid = spread.0 <= PARALLAX_SPREAD_LIMIT_PX;
-        let warning = (!valid).then(|| {
-            format!(
-                "--depth {}: the parallax spreads over {:.3} px across the depth map ({} … {} m; frame {}, > {PARALLAX_SPREAD_LIMIT_PX} px): one global shift per frame (shifts.csv, for the reference distance {} m) is wrong by up to {:.3} px for part of the scene, so a reconstruction with one shift per frame (superres --shifts, or registration) is invalid there; narrow the depth range, reduce lens_pitch_mm, or reconstruct depth layers separately",
-                self.path.display(),
-                spread.0,
-                sig(self.near_m),
-                sig(self.far_m),
-                spread.1,
-                sig(self.reference_m),
-                worst_error
-            )
-        });
-        // largest distance between neighbouring layers' parallax / 2, when quantised
-        let quantisation_px = if self.quantised && self.layers > 1 {
-            let max_b = self
-                .parallax
-                .baselines_m
-                .iter()
-                .map(|(x, y)| x.hypot(*y))
-                .fold(0.0, f64::max);
-            0.5 * (1.0 / self.near_m - 1.0 / self.far_m) / (MAX_DEPTH_LAYERS - 1) as f64
-                * max_b
-                * self.geometry.focal_m
-                / self.geometry.pixel_pitch_m
-        } else {
-            0.0
-        };
-        let g = &self.geometry;
-        let v = json!({
-            "file": self.path.display().to_string(),
-            "near_m": sig(self.near_m),
-            "far_m": sig(self.far_m),
-            "reference_m": sig(self.reference_m),
-            "reference_rule": "z_ref = 1/mean(1/z) over the depth map's pixels: its parallax is the pixel mean of the parallax (the least-squares single shift per frame); shifts.csv holds the design shift plus the parallax at z_ref",
-            "layers": self.layers,
-            "quantised": self.quantised,
-            "quantisation_rule": format!("more than {MAX_DEPTH_LAYERS} distinct distances are put on {MAX_DEPTH_LAYERS} layers even in 1/z (even in parallax) between the nearest and farthest"),
-            "max_quantisation_error_px": sig(quantisation_px),
-            "lens_pitch_mm": sig(g.lens_pitch_m * 1e3),
-            "lenslet_focal_length_mm": sig(g.focal_m * 1e3),
-            "pixel_pitch_um": sig(g.pixel_pitch_m * 1e6),
-            "parallax_px_per_lens_pitch_at_1_m": sig(g.lens_pitch_m * g.focal_m / g.pixel_pitch_m),
-            "lenslets": lenslets,
-            "parallax_spread_px": sig(spread.0),
-            "parallax_spread_frame": spread.1,
-            "parallax_spread_limit_px": PARALLAX_SPREAD_LIMIT_PX,
-            "max_shift_error_px": sig(worst_error),
-            "single_shift_per_frame_valid": valid,
-            "convention": "parallax d = −b·f/(z·Δ) low-resolution pixels (b = (b·p, a·p) the baseline of lenslet k = a·n + b from lenslet 0, f = M·F, Δ = pixel_pitch_lambda_fnum·λ·N; upright image: content moves opposite to the baseline), added to the design shift; each depth layer is captured with its own shifts and the layers summed (no occlusion); spread = max over lenslets of |d(near) − d(far)|",
-        });
-        Ok((v, warning))
+        );
     }
 }
 
-/// `--fixed-pattern GAIN_STD,OFFSET_STD`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FixedPatternSpec {
-    /// Standard deviation of the gain about 1 (a fraction).
-    pub gain_std: f64,
-    /// Standard deviation of the offset about 0 (full-scale units).
-    pub offset_std: f64,
+/// `aperture multiaperture simulate`: with `--depth`, each lenslet sees the
+/// scene with its parallax; with `--fixed-pattern`, a per-pixel gain and
+/// offset is applied to the frames. Every input is checked and everything
+/// computed before the first write.
+pub fn simulate_cmd(a: &SimulateArgs) -> Result<()> {
+    let fixed_pattern = a
+        .fixed_pattern
+        .as_deref()
+        .map(parse_fixed_pattern)
+        .transpose()?;
+    let d = aperture_io::multiaperture::load(&a.design)?;
+    let depth = match &a.depth {
+        Some(p) => Some(read_depth(p, &d, &a.design)?),
+        None => None,
+    };
+    let scene = read_scene(a)?;
+    let mut cap = simulate(&SimulateSpec {
+        design: &d,
+        scene,
+        depth,
+        fixed_pattern,
+        seed: a.seed,
+    })?;
+    if let (Some(f), true) = (cap.summary.fixed_pattern.as_mut(), a.write_flat_field) {
+        f.flat_field = Some(FlatFieldFiles::NPY);
+    }
+    let clamped = write_capture(a, &cap)?;
+    if clamped > 0 && cap.fixed_pattern.is_some() {
+        cap.warnings.push(Warning::Clamped { samples: clamped });
+    }
+    let summary = serde_json::to_value(Summary {
+        design: &d.name,
+        capture: &cap.summary,
+        scene_crop: SceneCrop {
+            source: a.scene.display().to_string(),
+            offset: [cap.crop_offset.0, cap.crop_offset.1],
+        },
+        frame_format: a.format,
+        samples_clamped_to_0_1: clamped,
+        warnings: &cap.warnings,
+    })?;
+    write_json(&a.out.join("summary.json"), &summary)?;
+    for w in &cap.warnings {
+        eprintln!("warning: {w}");
+    }
+    if a.json {
+        crate::say!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        print_capture(a, d.snr_db, &cap.summary);
+    }
+    Ok(())
 }
 
 /// Parses `--fixed-pattern`.
 ///
 /// # Errors
 /// Anything but two finite numbers ≥ 0 separated by a comma.
-pub fn parse_fixed_pattern(text: &str) -> Result<FixedPatternSpec> {
+fn parse_fixed_pattern(text: &str) -> Result<FixedPatternSpec> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     let [g, o] = parts[..] else {
         bail!(
@@ -356,77 +253,10 @@ pub fn parse_fixed_pattern(text: &str) -> Result<FixedPatternSpec> {
     })
 }
 
-/// The seed of the fixed pattern for the capture seed `seed`: a different
-/// stream from the noise's (which is `StdRng::seed_from_u64(seed)`), since
-/// the same stream would make the gain of frame 0 a copy of its noise.
-pub fn fixed_pattern_seed(seed: u64) -> u64 {
-    seed ^ 0x9E37_79B9_7F4A_7C15
-}
-
-/// The pattern of `spec` for `frames` frames of `dim`, seeded from `seed`.
-///
-/// # Errors
-/// As [`FixedPattern::random`].
-pub fn fixed_pattern(
-    spec: FixedPatternSpec,
-    frames: usize,
-    dim: (usize, usize),
-    seed: u64,
-) -> Result<FixedPattern> {
-    Ok(FixedPattern::random(
-        frames,
-        dim,
-        spec.gain_std,
-        0.0,
-        spec.offset_std,
-        fixed_pattern_seed(seed),
-    )?)
-}
-
 /// The maps stacked as `(frames, rows, columns)` (numpy: `gain[k]` is frame k's map).
-pub fn stack(maps: &[Array2<f64>]) -> Array3<f64> {
+fn stack(maps: &[Array2<f64>]) -> Array3<f64> {
     let (k, (r, c)) = (maps.len(), maps.first().map_or((0, 0), |m| m.dim()));
     Array3::from_shape_fn((k, r, c), |(f, i, j)| maps[f][[i, j]])
-}
-
-/// The `fixed_pattern` block of `summary.json`.
-pub fn fixed_pattern_summary(
-    spec: FixedPatternSpec,
-    pattern: &FixedPattern,
-    seed: u64,
-    flat_field: bool,
-) -> Value {
-    let std_of = |maps: &[Array2<f64>]| {
-        let n = maps.iter().map(|m| m.len()).sum::<usize>() as f64;
-        let mean = maps.iter().map(|m| m.sum()).sum::<f64>() / n;
-        let var = maps
-            .iter()
-            .flat_map(|m| m.iter())
-            .map(|v| (v - mean) * (v - mean))
-            .sum::<f64>()
-            / n;
-        var.sqrt()
-    };
-    json!({
-        "gain_std": spec.gain_std,
-        "offset_std": spec.offset_std,
-        "offset_mean": 0.0,
-        "measured_gain_std": sig(std_of(&pattern.gain)),
-        "measured_offset_std": sig(std_of(&pattern.offset)),
-        "seed": fixed_pattern_seed(seed),
-        "seed_rule": "--seed XOR 0x9E3779B97F4A7C15 (a stream apart from the noise's)",
-        "model": "frame = g·x + o per pixel and frame, applied to the noisy sub-images x; g = max(1 + gain_std·N(0,1), 0.05), o = offset_std·N(0,1) in full-scale units, drawn frame after frame in row-major order",
-        "flat_field": if flat_field {
-            json!({
-                "gain": "gain.npy",
-                "offset": "offset.npy",
-                "layout": "float64, shape (frames, rows, columns): gain[k] and offset[k] are frame k's maps",
-                "correction": "x = (frame_k − offset[k]) / gain[k]",
-            })
-        } else {
-            Value::Null
-        },
-    })
 }
 
 #[cfg(test)]
@@ -450,12 +280,6 @@ mod tests {
             let e = parse_fixed_pattern(bad).unwrap_err().to_string();
             assert!(e.starts_with("--fixed-pattern"), "{bad}: {e}");
         }
-    }
-
-    #[test]
-    fn the_pattern_stream_differs_from_the_noise_stream() {
-        assert_ne!(fixed_pattern_seed(1), 1);
-        assert_ne!(fixed_pattern_seed(0), 0);
     }
 
     #[test]

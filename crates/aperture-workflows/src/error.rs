@@ -20,6 +20,19 @@ pub enum WorkflowError {
         /// The accepted range, or how to fix it.
         fix: String,
     },
+    /// A depth map pixel outside the rule of
+    /// [`aperture::imaging::depth::DepthMap`] (`> 0`, `+∞` = the sky).
+    #[error("{field}: pixel (row {row}, column {column}) is {value}; depths are object distances in metres, > 0; use inf for the sky (a point at infinity: zero parallax, no defocus)")]
+    InvalidDepth {
+        /// The flag and file.
+        field: String,
+        /// Row of the pixel.
+        row: usize,
+        /// Column of the pixel.
+        column: usize,
+        /// The value found.
+        value: f64,
+    },
 }
 
 impl WorkflowError {

@@ -2,7 +2,17 @@
 //! §10.4): a lenslet array of `n × n` sub-imagers at magnification `M`,
 //! each sampling the scene on a grid shifted by a sub-pixel amount. This
 //! module turns a validated [`MultiapertureDesign`] into the simulation
-//! design of the core ([`aperture::superres::TomboDesign`]).
+//! design of the core ([`aperture::superres::TomboDesign`]) and captures
+//! a scene with it ([`simulate`]: depth parallax in [`depth`]).
+
+pub mod capture;
+pub mod depth;
+
+pub use capture::{
+    fixed_pattern_seed, simulate, Capture, CaptureSummary, DepthSpec, FixedPatternSpec,
+    FixedPatternSummary, FlatFieldFiles, SimulateSpec,
+};
+pub use depth::{depth_map, DepthSummary, LensletGeometry, Warning, PARALLAX_SPREAD_LIMIT_PX};
 
 use crate::error::{WorkflowError, WorkflowResult};
 use aperture::superres::TomboDesign;

@@ -1,0 +1,322 @@
+//! The TOMBO capture of a scene (Tanida et al. 2001; Brady §10.4): the
+//! scene centre-cropped to a multiple of the scale `r = 1/M`, seen by the
+//! `n × n` sub-imagers (with each lenslet's parallax over a depth map, see
+//! [`super::depth`]), Gaussian noise, and an optional fixed pattern
+//! `frame = g·x + o` per pixel and frame.
+
+use super::depth::{DepthSetup, DepthSummary, LensletGeometry, Warning};
+use crate::error::{WorkflowError, WorkflowResult};
+use crate::superres::ser::sig;
+use aperture::imaging::depth::DepthMap;
+use aperture::superres::{simulate::truth, FixedPattern, Shift, TomboDesign};
+use aperture_io::multiaperture::MultiapertureDesign;
+use ndarray::Array2;
+use serde::Serialize;
+
+/// A depth map with the lenslet geometry that turns it into parallax.
+#[derive(Debug, Clone)]
+pub struct DepthSpec {
+    /// The file the map came from (named in messages and the summary).
+    pub file: String,
+    /// Object distances (m) of the scene's shape, or of the cropped shape.
+    pub map: DepthMap,
+    /// The lenslets, from `[camera]` ([`LensletGeometry::of`]).
+    pub geometry: LensletGeometry,
+}
+
+/// Fixed-pattern non-uniformity (`--fixed-pattern GAIN_STD,OFFSET_STD`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FixedPatternSpec {
+    /// Standard deviation of the gain about 1 (a fraction).
+    pub gain_std: f64,
+    /// Standard deviation of the offset about 0 (full-scale units).
+    pub offset_std: f64,
+}
+
+/// What to capture.
+#[derive(Debug, Clone)]
+pub struct SimulateSpec<'a> {
+    /// The validated lenslet-array design.
+    pub design: &'a MultiapertureDesign,
+    /// The scene in [0, 1], `[row][col]`, before cropping.
+    pub scene: Array2<f64>,
+    /// Optional depth map (parallax per lenslet).
+    pub depth: Option<DepthSpec>,
+    /// Optional fixed pattern.
+    pub fixed_pattern: Option<FixedPatternSpec>,
+    /// Seed of the noise (the pattern uses [`fixed_pattern_seed`]).
+    pub seed: u64,
+}
+
+/// The `fixed_pattern` block of `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct FixedPatternSummary {
+    /// Requested gain std.
+    pub gain_std: f64,
+    /// Requested offset std.
+    pub offset_std: f64,
+    /// Offset mean (0).
+    pub offset_mean: f64,
+    /// Std of the drawn gains.
+    #[serde(serialize_with = "sig")]
+    pub measured_gain_std: f64,
+    /// Std of the drawn offsets.
+    #[serde(serialize_with = "sig")]
+    pub measured_offset_std: f64,
+    /// The pattern's seed.
+    pub seed: u64,
+    /// How it derives from the noise seed.
+    pub seed_rule: &'static str,
+    /// The model.
+    pub model: &'static str,
+    /// The flat-field files, when the caller writes them (set by the caller).
+    pub flat_field: Option<FlatFieldFiles>,
+}
+
+/// The flat-field files `gain.npy`, `offset.npy` and how to use them.
+#[derive(Debug, Clone, Serialize)]
+pub struct FlatFieldFiles {
+    /// Gain file name.
+    pub gain: &'static str,
+    /// Offset file name.
+    pub offset: &'static str,
+    /// Array layout.
+    pub layout: &'static str,
+    /// The correction.
+    pub correction: &'static str,
+}
+
+impl FlatFieldFiles {
+    /// `gain.npy`, `offset.npy`, `(frames, rows, columns)` float64.
+    pub const NPY: FlatFieldFiles = FlatFieldFiles {
+        gain: "gain.npy",
+        offset: "offset.npy",
+        layout: "float64, shape (frames, rows, columns): gain[k] and offset[k] are frame k's maps",
+        correction: "x = (frame_k − offset[k]) / gain[k]",
+    };
+}
+
+/// The numbers of the capture (the library's part of `summary.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct CaptureSummary {
+    /// Number of frames `n²`.
+    pub frames: usize,
+    /// `n`.
+    pub apertures_per_axis: usize,
+    /// `M`.
+    pub magnification: f64,
+    /// `r = 1/M`.
+    pub scale: usize,
+    /// Sub-image size.
+    pub lowres: [usize; 2],
+    /// Fine (truth) size.
+    pub fine: [usize; 2],
+    /// Optical cutoff (cycles per low-resolution pixel).
+    pub optical_cutoff_cyc_per_lowres_px: Option<f64>,
+    /// Pixel fill factor.
+    pub fill_factor: f64,
+    /// SNR (dB).
+    pub snr_db: Option<f64>,
+    /// Noise σ.
+    #[serde(serialize_with = "sig")]
+    pub noise_sigma: f64,
+    /// Std of the clean sub-images.
+    #[serde(serialize_with = "sig")]
+    pub clean_std: f64,
+    /// Noise seed.
+    pub seed: u64,
+    /// Where the stated shifts come from.
+    pub shifts_source: &'static str,
+    /// The depth block.
+    pub depth: Option<DepthSummary>,
+    /// The fixed-pattern block.
+    pub fixed_pattern: Option<FixedPatternSummary>,
+    /// The conventions.
+    pub conventions: &'static str,
+}
+
+/// A TOMBO capture.
+#[derive(Debug, Clone)]
+pub struct Capture {
+    /// The frames, frame `k = a·n + b`.
+    pub frames: Vec<Array2<f64>>,
+    /// The shift stated for each frame (at the reference distance with depth).
+    pub shifts: Vec<Shift>,
+    /// The scene on the reconstruction grid.
+    pub truth: Array2<f64>,
+    /// Offset `(row, col)` of the crop in the scene.
+    pub crop_offset: (usize, usize),
+    /// The fixed pattern applied, if any.
+    pub fixed_pattern: Option<FixedPattern>,
+    /// The summary numbers.
+    pub summary: CaptureSummary,
+    /// Warnings.
+    pub warnings: Vec<Warning>,
+}
+
+/// The seed of the fixed pattern for the capture seed `seed`: a different
+/// stream from the noise's (`StdRng::seed_from_u64(seed)`), since the same
+/// stream would make the gain of frame 0 a copy of its noise.
+pub fn fixed_pattern_seed(seed: u64) -> u64 {
+    seed ^ 0x9E37_79B9_7F4A_7C15
+}
+
+fn std_of(maps: &[Array2<f64>]) -> f64 {
+    let n = maps.iter().map(|m| m.len()).sum::<usize>() as f64;
+    let mean = maps.iter().map(|m| m.sum()).sum::<f64>() / n;
+    let var = maps
+        .iter()
+        .flat_map(|m| m.iter())
+        .map(|v| (v - mean) * (v - mean))
+        .sum::<f64>()
+        / n;
+    var.sqrt()
+}
+
+fn pattern_summary(spec: FixedPatternSpec, p: &FixedPattern, seed: u64) -> FixedPatternSummary {
+    FixedPatternSummary {
+        gain_std: spec.gain_std,
+        offset_std: spec.offset_std,
+        offset_mean: 0.0,
+        measured_gain_std: std_of(&p.gain),
+        measured_offset_std: std_of(&p.offset),
+        seed: fixed_pattern_seed(seed),
+        seed_rule: "--seed XOR 0x9E3779B97F4A7C15 (a stream apart from the noise's)",
+        model: "frame = g·x + o per pixel and frame, applied to the noisy sub-images x; g = max(1 + gain_std·N(0,1), 0.05), o = offset_std·N(0,1) in full-scale units, drawn frame after frame in row-major order",
+        flat_field: None,
+    }
+}
+
+/// The simulation design for a fine-grid scene of `dim` (sub-images of at least 8²).
+fn design_of(
+    d: &MultiapertureDesign,
+    dim: (usize, usize),
+    seed: u64,
+) -> WorkflowResult<(TomboDesign, usize)> {
+    let r = super::scale_of(d)?;
+    let (lr, lc) = (dim.0 / r, dim.1 / r);
+    if lr < 8 || lc < 8 {
+        return Err(WorkflowError::invalid(
+            "--scene",
+            format!("{}×{}", dim.0, dim.1),
+            format!(
+                "the scene gives sub-images of {lr}×{lc} pixels at M = {}; give a scene of at least {}×{} pixels",
+                d.system.magnification(),
+                8 * r,
+                8 * r
+            ),
+        ));
+    }
+    super::design_for(d, (lr, lc), seed)
+}
+
+/// Refuses frames with a non-finite sample (a bad scene or fixed pattern).
+fn check_finite(frames: &[Array2<f64>]) -> WorkflowResult<()> {
+    if let Some(((k, (i, j)), v)) = frames
+        .iter()
+        .enumerate()
+        .flat_map(|(k, f)| f.indexed_iter().map(move |(ij, v)| ((k, ij), *v)))
+        .find(|(_, v)| !v.is_finite())
+    {
+        return Err(WorkflowError::invalid(
+            format!("frame {k} pixel ({i}, {j})"),
+            v,
+            "is not finite; check the scene and --fixed-pattern",
+        ));
+    }
+    Ok(())
+}
+
+/// The TOMBO capture of `spec` (see the module docs).
+///
+/// # Errors
+/// A design whose `1/M` is not an integer, a scene too small for 8² pixel
+/// sub-images, a depth map of another shape, core errors of the simulation,
+/// non-finite frames.
+pub fn simulate(spec: &SimulateSpec<'_>) -> WorkflowResult<Capture> {
+    let d = spec.design;
+    let r0 = super::scale_of(d)?;
+    let full = spec.scene.dim();
+    let (scene, crop_offset) =
+        aperture::imaging::centre_crop(&spec.scene, full.0 / r0 * r0, full.1 / r0 * r0);
+    let (design, r) = design_of(d, scene.dim(), spec.seed)?;
+    let depth = match &spec.depth {
+        Some(z) => Some(DepthSetup::new(
+            &z.file,
+            &z.map,
+            full,
+            scene.dim(),
+            z.geometry,
+            design.apertures_per_axis,
+        )?),
+        None => None,
+    };
+    let mut cap = match &depth {
+        // all at infinity: no parallax at all, the plain capture
+        Some(z) if z.near_m.is_finite() => {
+            // the core takes finite ranges: the sky goes in at f64::MAX, whose
+            // parallax b·f/(z·Δ) is below 1e-300 px (zero once added to the
+            // designed shift, and exactly zero where the baseline is)
+            let range = z
+                .range_m
+                .mapv(|v| if v.is_infinite() { f64::MAX } else { v });
+            aperture::superres::simulate_with_depth(&design, &scene, &range, &z.parallax)?
+        }
+        _ => aperture::superres::simulate(&design, &scene)?,
+    };
+    let (shifts, depth_summary, warnings) = match &depth {
+        Some(z) => {
+            let (s, w) = z.summary(&cap.shifts)?;
+            (
+                z.reference_shifts(&cap.shifts)?,
+                Some(s),
+                w.into_iter().collect(),
+            )
+        }
+        None => (cap.shifts.clone(), None, Vec::new()),
+    };
+    let pattern = match spec.fixed_pattern {
+        Some(fp) => {
+            let p = FixedPattern::random(
+                cap.frames.len(),
+                design.lowres,
+                fp.gain_std,
+                0.0,
+                fp.offset_std,
+                fixed_pattern_seed(spec.seed),
+            )?;
+            cap.frames = p.apply(&cap.frames)?;
+            Some((fp, p))
+        }
+        None => None,
+    };
+    check_finite(&cap.frames)?;
+    let truth_img = truth(&design, &scene)?;
+    let summary = CaptureSummary {
+        frames: cap.frames.len(),
+        apertures_per_axis: design.apertures_per_axis,
+        magnification: design.magnification,
+        scale: r,
+        lowres: [design.lowres.0, design.lowres.1],
+        fine: [truth_img.nrows(), truth_img.ncols()],
+        optical_cutoff_cyc_per_lowres_px: design.cutoff_cyc_per_lowres_px,
+        fill_factor: design.fill_factor,
+        snr_db: design.snr_db,
+        noise_sigma: cap.noise_sigma,
+        clean_std: cap.clean_std,
+        seed: spec.seed,
+        shifts_source: if depth.is_some() { "design shifts plus the parallax at depth.reference_m" } else { "design shifts (an object at infinity)" },
+        depth: depth_summary,
+        fixed_pattern: pattern.as_ref().map(|(fp, p)| pattern_summary(*fp, p, spec.seed)),
+        conventions: "shifts of frame k relative to frame 0 in low-resolution pixels, +x = columns, a positive shift moves content towards +x; circular boundaries; box pixels of the given fill factor; Gaussian noise σ = std(clean sub-images)·10^(−SNR/20); truth = the scene on the reconstruction grid (scale × sub-image size)",
+    };
+    Ok(Capture {
+        frames: cap.frames,
+        shifts,
+        truth: truth_img,
+        crop_offset,
+        fixed_pattern: pattern.map(|p| p.1),
+        summary,
+        warnings,
+    })
+}
