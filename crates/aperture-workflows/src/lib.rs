@@ -13,6 +13,7 @@
 //! - [`progress`]: how a long workflow reports its progress.
 //! - [`table`]: CSV rows from typed row structs, and the rounding of summaries.
 //! - [`design_summary`]: the system of a design as the summaries name it.
+//! - [`dof`]: thin-lens depth of field of `aperture dof`.
 //! - [`psf`]: PSF, MTF and metrics of a design at focus.
 //! - [`through_focus`]: the PSF stack over defocus, Strehl and MTF per plane.
 //! - [`edof`]: the digital-EDOF study (designs searched, scored over a range
@@ -28,6 +29,7 @@
 
 pub mod characterise;
 pub mod design_summary;
+pub mod dof;
 pub mod edof;
 pub mod error;
 pub mod multiaperture;
