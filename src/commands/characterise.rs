@@ -14,7 +14,7 @@ pub fn run(a: &CharacteriseArgs) -> Result<()> {
         object_side: a.object,
         drop: a.drop,
         seed: a.seed,
-        scene: super::scenes::embedded_camera()?,
+        scene: aperture_io::images::embedded_camera()?,
     };
     let res = characterise(&spec)?;
     ensure_dir(&a.out)?;

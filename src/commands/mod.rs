@@ -7,7 +7,6 @@ mod init;
 pub(crate) mod multiaperture;
 mod psf;
 mod report;
-mod scenes;
 mod simulate_options;
 mod superres;
 mod through_focus;
