@@ -1,5 +1,6 @@
 //! Command-line arguments (clap).
 
+use aperture_workflows::superres::{LambdaRule, Method, Register};
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
@@ -251,14 +252,14 @@ pub struct SuperresArgs {
     #[arg(long)]
     pub scale: Option<usize>,
     /// The reconstruction: CG least squares with a Tikhonov or TV prior, shift-and-add (mean or median), smoothed interpolation, or bicubic.
-    #[arg(long, value_enum, default_value_t = MethodArg::Tikhonov)]
-    pub method: MethodArg,
+    #[arg(long, value_enum, default_value_t = Method::Tikhonov)]
+    pub method: Method,
     /// CSV of the frames' shifts (columns dx_px, dy_px, low-resolution pixels, in frame order).
     #[arg(long, conflicts_with = "register")]
     pub shifts: Option<PathBuf>,
     /// Registration when no shift file is given: phase (phase correlation, 1/100 px) or com (centre of mass).
-    #[arg(long, value_enum, default_value_t = RegisterArg::Phase)]
-    pub register: RegisterArg,
+    #[arg(long, value_enum, default_value_t = Register::Phase)]
+    pub register: Register,
     /// Diffraction-limited optics with this cutoff in cycles per low-resolution pixel (default: the cutoff recorded in FOLDER/summary.json by `multiaperture simulate`, else no optical blur in the model).
     #[arg(long)]
     pub cutoff: Option<f64>,
@@ -278,8 +279,8 @@ pub struct SuperresArgs {
     #[arg(long)]
     pub lambda: Option<f64>,
     /// gradient-prior (λ = σ²/ŝ², default) or discrepancy (Morozov).
-    #[arg(long, value_enum, default_value_t = LambdaRuleArg::GradientPrior)]
-    pub lambda_rule: LambdaRuleArg,
+    #[arg(long, value_enum, default_value_t = LambdaRule::GradientPrior)]
+    pub lambda_rule: LambdaRule,
     /// CG iterations at most.
     #[arg(long)]
     pub iterations: Option<usize>,
@@ -305,41 +306,6 @@ pub enum FrameFormat {
     Tiff32,
     /// 16-bit PNG (clamped to [0, 1]).
     Png16,
-}
-
-/// `superres --method`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum MethodArg {
-    /// CG least squares with a Tikhonov (gradient) prior.
-    Tikhonov,
-    /// CG least squares with a total-variation prior.
-    Tv,
-    /// Shift-and-add (mean).
-    ShiftAdd,
-    /// Shift-and-add (median).
-    Median,
-    /// Smoothed scattered-data interpolation.
-    Interpolate,
-    /// Aligned bicubic upsampling of frame 0.
-    Bicubic,
-}
-
-/// `superres --register`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum RegisterArg {
-    /// Phase correlation, 1/100 px.
-    Phase,
-    /// Centre of mass.
-    Com,
-}
-
-/// `superres --lambda-rule`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum LambdaRuleArg {
-    /// λ = σ²/ŝ² (Gaussian MAP).
-    GradientPrior,
-    /// Morozov's discrepancy principle.
-    Discrepancy,
 }
 
 /// `aperture multiaperture analyze`.

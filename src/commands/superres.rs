@@ -5,14 +5,13 @@
 //! a positive shift moves content towards +x; frame 0 is the reference).
 
 pub use super::simulate_options::simulate_cmd;
-use crate::cli::{LambdaRuleArg, MethodArg, RegisterArg, SuperresArgs};
+use crate::cli::SuperresArgs;
 use crate::output::{ensure_dir, write_json};
 use anyhow::{bail, Context, Result};
 use aperture::superres::Shift;
 use aperture_io::images::ColorMode;
 use aperture_workflows::superres::{
-    Channels, ForwardModel, ForwardModelSource, LambdaRule, Method, RecordedModel, Register,
-    Shifts, SuperresResult, SuperresSpec,
+    Channels, ForwardModel, ForwardModelSource, RecordedModel, Shifts, SuperresResult, SuperresSpec,
 };
 use ndarray::Array2;
 use serde::Serialize;
@@ -227,10 +226,7 @@ fn spec_of(a: &SuperresArgs, paths: &[PathBuf]) -> Result<(SuperresSpec, Forward
     };
     let shifts = match &a.shifts {
         Some(p) => Shifts::Known(read_shifts(p, k)?),
-        None => Shifts::Register(match a.register {
-            RegisterArg::Phase => Register::Phase,
-            RegisterArg::Com => Register::CentreOfMass,
-        }),
+        None => Shifts::Register(a.register),
     };
     let channels = if mode == ColorMode::PerChannel {
         let per: Result<Vec<_>> = paths
@@ -263,18 +259,7 @@ fn spec_of(a: &SuperresArgs, paths: &[PathBuf]) -> Result<(SuperresSpec, Forward
         }
         None => None,
     };
-    let method = match a.method {
-        MethodArg::Tikhonov => Method::Tikhonov,
-        MethodArg::Tv => Method::Tv,
-        MethodArg::ShiftAdd => Method::ShiftAdd,
-        MethodArg::Median => Method::Median,
-        MethodArg::Interpolate => Method::Interpolate,
-        MethodArg::Bicubic => Method::Bicubic,
-    };
-    let lambda_rule = match a.lambda_rule {
-        LambdaRuleArg::GradientPrior => LambdaRule::GradientPrior,
-        LambdaRuleArg::Discrepancy => LambdaRule::Discrepancy,
-    };
+    let (method, lambda_rule) = (a.method, a.lambda_rule);
     let spec = SuperresSpec {
         frames,
         channels,

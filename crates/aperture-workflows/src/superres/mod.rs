@@ -33,6 +33,7 @@ use ndarray::Array2;
 use serde::Serialize;
 
 /// The reconstruction method.
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
@@ -71,6 +72,7 @@ impl Method {
 }
 
 /// How the shifts are registered against frame 0.
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub enum Register {
     /// Phase correlation with a Hann window and 1/100-pixel refinement.
@@ -79,6 +81,7 @@ pub enum Register {
     Phase,
     /// Difference of intensity centroids after subtracting each frame's minimum.
     #[serde(rename = "com")]
+    #[cfg_attr(feature = "clap", value(name = "com"))]
     CentreOfMass,
 }
 
@@ -101,6 +104,7 @@ pub enum Shifts {
 }
 
 /// The rule that picks λ when no fixed λ is given.
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum LambdaRule {
