@@ -50,7 +50,10 @@ WORKLOADS = [
 NOT_EQUIVALENT = {
     "-rfft": "half-spectrum MTF (rfft2), less work",
     "-c64": "complex64, half the precision",
+    "aperture-python": "ours, called from Python (the cost of the binding), not a peer",
 }
+# Rows of ours in a peer file (bench/peers_python.py): shown, never the fastest row.
+OURS_PREFIX = "aperture-"
 # The same, for one (workload, library) pair exactly.
 NOT_EQUIVALENT_EXACT = {
     ("wiener_2048", "scikit-image"): "default Laplacian regulariser: a different filter (same cost class)",
@@ -288,7 +291,7 @@ def workload_sections(workloads, ours, peers, since, extra_rows):
                     note = f"*{why}*; {note}" if note else f"*{why}*"
                 if not why and (best is None or sec_s < best[1]):
                     best = (lib, sec_s)
-                if best_any is None or sec_s < best_any[1]:
+                if not lib.startswith(OURS_PREFIX) and (best_any is None or sec_s < best_any[1]):
                     best_any = (lib, sec_s)
             else:
                 shown = "FAILED"

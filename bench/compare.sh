@@ -20,6 +20,8 @@
 #                      suite a named S workload also picks its cargo bench and peer script
 #                      (S1: registration, S2: superres, S3: tsvd; all three without --only)
 #   --no-ours          skip cargo bench, reuse the criterion results already on disk
+#   (the optics suite also times W1/W2 through the Python package: bench/peers_python.py,
+#   after `pip install ./python` into the peers venv; rows `aperture-python`)
 #   --no-peers         skip the peer scripts, reuse bench-results/peers.csv, peers_restore.csv,
 #                      peers_registration.csv and peers_superres.csv
 #   -h, --help         this text
@@ -157,6 +159,13 @@ if [ "$run_peers" = 1 ]; then
     BENCH_RESULTS=$results PYTHONWARNINGS=ignore "$venv/bin/python" "$peers_script" --only "$only_w" \
       | tee "$results/peers.csv.tmp"
     mv "$results/peers.csv.tmp" "$results/peers.csv"
+    if [[ ",$only_w," == *,W1,* || ",$only_w," == *,W2,* ]]; then
+      # our own W1/W2 called from Python: the current python/ built into the peers venv
+      echo "== aperture from Python: pip install ./python into $venv, bench/peers_python.py"
+      "$venv/bin/python" -m pip install -q "$repo/python" >&2 || echo "compare: pip install ./python failed" >&2
+      PYTHONWARNINGS=ignore "$venv/bin/python" "$repo/bench/peers_python.py" --only "$only_w" \
+        | tee -a "$results/peers.csv"
+    fi
   fi
   if [ "$do_restore" = 1 ]; then
     echo "== peers: $venv/bin/python bench/peers_restore.py --only $only_r"
