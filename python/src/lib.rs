@@ -8,6 +8,7 @@
 //! `aperture.edof` are in `python/aperture/`.
 //!
 //! Modules:
+//! - [`allocator`] — jemalloc, keeping freed pages for the next call.
 //! - [`errors`] — Rust errors → ValueError / RuntimeError; the GIL-free, panic-safe call.
 //! - [`arrays`] — numpy inputs (any dtype, shape-checked, copied) and outputs (no copy).
 //! - [`toml_py`] — TOML values ↔ Python objects.
@@ -18,6 +19,8 @@
 //! - [`studies`] — multiaperture analysis and capture, the EDOF study, the report.
 //! - [`progress`] — progress bars when asked.
 
+#[cfg(not(target_env = "msvc"))]
+pub mod allocator;
 pub mod arrays;
 pub mod design;
 pub mod errors;

@@ -1,0 +1,31 @@
+//! The extension's allocator: jemalloc, configured for many large, short-lived
+//! buffers (see the note in Cargo.toml).
+//!
+//! Each call returns new arrays of megabytes and works in buffers of tens of
+//! megabytes. The system malloc serves blocks that size with fresh pages and
+//! returns them to the kernel on free, so every call paid for its memory again
+//! in page faults: a 512-sample PSF made ~8700 minor faults per call and took
+//! 37–48 ms from Python against 3 ms in the warm Rust bench. Here freed pages
+//! are kept for reuse: `oversize_threshold:0` keeps large blocks in the
+//! ordinary arenas (instead of the huge arena, which purges at once), dirty
+//! pages decay to "muzzy" over jemalloc's default 10 s (`MADV_FREE`: the
+//! kernel may still reclaim them under memory pressure) and muzzy pages are
+//! not purged further (`muzzy_decay_ms:-1`), so reusing them costs no fault.
+//! Measured: 8712 → 2562 faults per call. `_RJEM_MALLOC_CONF` in the
+//! environment overrides these settings.
+
+/// jemalloc as the global allocator of the extension's Rust code.
+#[global_allocator]
+static ALLOCATOR: tikv_jemallocator::Jemalloc = tikv_jemallocator::Jemalloc;
+
+/// A C string pointer that jemalloc reads once at start-up.
+#[repr(transparent)]
+pub struct MallocConf(*const std::ffi::c_char);
+
+// SAFETY: the pointer is to a 'static, immutable C string literal.
+unsafe impl Sync for MallocConf {}
+
+/// The configuration jemalloc reads at start-up (`malloc_conf`, with the
+/// `_rjem_` prefix of the embedded build).
+#[export_name = "_rjem_malloc_conf"]
+pub static MALLOC_CONF: MallocConf = MallocConf(c"oversize_threshold:0,muzzy_decay_ms:-1".as_ptr());
