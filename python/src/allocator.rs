@@ -10,9 +10,15 @@
 //! ordinary arenas (instead of the huge arena, which purges at once), dirty
 //! pages decay to "muzzy" over jemalloc's default 10 s (`MADV_FREE`: the
 //! kernel may still reclaim them under memory pressure) and muzzy pages are
-//! not purged further (`muzzy_decay_ms:-1`), so reusing them costs no fault.
-//! Measured: 8712 → 2562 faults per call. `_RJEM_MALLOC_CONF` in the
-//! environment overrides these settings.
+//! not purged further (`muzzy_decay_ms:-1`), so reusing them costs no fault;
+//! and `thp:always` asks the kernel for transparent huge pages on jemalloc's
+//! memory (`madvise(MADV_HUGEPAGE)`; on machines whose THP mode is
+//! `madvise`, the default of many distributions, nothing else gets them), so
+//! touching fresh memory costs one fault per 2 MiB instead of per 4 KiB.
+//! Measured on 2 loaded cores (load 4.7), faults per call: W1 (512-sample PSF)
+//! 8712 → 2562 with the first two settings → 0 with all three, 35 → 18 ms;
+//! W2 (41-plane through focus, 86 MB stack returned) 29381 → 2.
+//! `_RJEM_MALLOC_CONF` in the environment overrides these settings.
 
 /// jemalloc as the global allocator of the extension's Rust code.
 #[global_allocator]
@@ -28,4 +34,5 @@ unsafe impl Sync for MallocConf {}
 /// The configuration jemalloc reads at start-up (`malloc_conf`, with the
 /// `_rjem_` prefix of the embedded build).
 #[export_name = "_rjem_malloc_conf"]
-pub static MALLOC_CONF: MallocConf = MallocConf(c"oversize_threshold:0,muzzy_decay_ms:-1".as_ptr());
+pub static MALLOC_CONF: MallocConf =
+    MallocConf(c"oversize_threshold:0,muzzy_decay_ms:-1,thp:always".as_ptr());
