@@ -149,7 +149,7 @@ fn compute_psf(
 ///
 /// Example:
 ///     >>> p = aperture.psf(aperture.Design.from_toml("examples/clear_f2.toml"))
-///     >>> p.strehl, p.data.sum()
+///     >>> p.strehl, round(p.data.sum(), 12)
 ///     (1.0, 1.0)
 #[pyfunction]
 #[pyo3(signature = (design, w20_waves=0.0, max_memory_gb=8.0))]
