@@ -254,13 +254,7 @@ pub fn simulate(spec: &SimulateSpec<'_>) -> WorkflowResult<Capture> {
     let mut cap = match &depth {
         // all at infinity: no parallax at all, the plain capture
         Some(z) if z.near_m.is_finite() => {
-            // the core takes finite ranges: the sky goes in at f64::MAX, whose
-            // parallax b·f/(z·Δ) is below 1e-300 px (zero once added to the
-            // designed shift, and exactly zero where the baseline is)
-            let range = z
-                .range_m
-                .mapv(|v| if v.is_infinite() { f64::MAX } else { v });
-            aperture::superres::simulate_with_depth(&design, &scene, &range, &z.parallax)?
+            aperture::superres::simulate_with_depth(&design, &scene, &z.range_m, &z.parallax)?
         }
         _ => aperture::superres::simulate(&design, &scene)?,
     };

@@ -339,6 +339,20 @@ impl Parallax {
     }
 }
 
+/// An object distance: `> 0`, `+inf` for the sky (the rule of
+/// [`crate::imaging::depth::DepthMap`]).
+fn require_distance(field: &str, z: f64) -> Result<f64> {
+    if z > 0.0 {
+        Ok(z)
+    } else {
+        Err(Error::invalid(
+            field,
+            z,
+            "must be an object distance in metres, > 0 (inf for the sky)",
+        ))
+    }
+}
+
 /// Most distinct ranges [`simulate_with_depth`] accepts.
 pub const MAX_DEPTH_LAYERS: usize = 64;
 
@@ -354,7 +368,8 @@ pub const MAX_DEPTH_LAYERS: usize = 64;
 ///
 /// # Errors
 /// As [`simulate`]; [`Error::InvalidInput`] for a depth map of another
-/// size than the fine grid, with non-positive ranges or too many distinct
+/// size than the fine grid, with ranges that are not distances (> 0, `+inf`
+/// for the sky, as [`crate::imaging::depth::DepthMap`]) or too many distinct
 /// values, or a baseline list that does not match the frame count.
 pub fn simulate_with_depth(
     design: &TomboDesign,
@@ -365,7 +380,6 @@ pub fn simulate_with_depth(
     let r = design.validate()?;
     let fine = design.fine_dim()?;
     check_array("scene", scene)?;
-    check_array("range_m", range_m)?;
     if scene.dim() != fine || range_m.dim() != fine {
         return Err(Error::invalid(
             "range_m",
@@ -386,7 +400,7 @@ pub fn simulate_with_depth(
     }
     let mut ranges: Vec<f64> = Vec::new();
     for &z in range_m.iter() {
-        require_positive("range_m", z)?;
+        require_distance("range_m", z)?;
         if !ranges.contains(&z) {
             ranges.push(z);
             if ranges.len() > MAX_DEPTH_LAYERS {
@@ -424,10 +438,11 @@ pub fn simulate_with_depth(
 /// object range `range_m` and pixel pitch `pitch_m`:
 /// `s = −b·f/(z·Δ)` low-resolution pixels (see the module conventions),
 /// added to nothing else (add the designed sub-pixel offsets yourself).
+/// `range_m = +inf` (the sky) gives no parallax.
 ///
 /// # Errors
-/// [`Error::InvalidInput`] for a non-positive focal length, range or pitch,
-/// or a non-finite baseline.
+/// [`Error::InvalidInput`] for a non-positive focal length or pitch, a range
+/// that is not a distance (> 0 or `+inf`), or a non-finite baseline.
 pub fn parallax_shifts_px(
     baselines_m: &[(f64, f64)],
     focal_m: f64,
@@ -435,9 +450,13 @@ pub fn parallax_shifts_px(
     pitch_m: f64,
 ) -> Result<Vec<Shift>> {
     require_positive("focal_length_m", focal_m)?;
-    require_positive("range_m", range_m)?;
+    require_distance("range_m", range_m)?;
     require_positive("pixel_pitch_m", pitch_m)?;
-    let k = focal_m / (range_m * pitch_m);
+    let k = if range_m.is_infinite() {
+        0.0
+    } else {
+        focal_m / (range_m * pitch_m)
+    };
     baselines_m
         .iter()
         .enumerate()
