@@ -8,13 +8,14 @@
 //! Modules: [`build`] (the report as one call: [`build::build_report`]),
 //! [`results`] (the typed inputs of the sections), [`sections`] (one file
 //! per section), [`section`] (what a section returns), [`page`] (sections →
-//! HTML, `report.json`, files), [`html`], [`plots`], [`image_map`].
+//! HTML, `report.json`, files), [`html`], [`plots`], [`legend`] (where a chart's legend goes), [`image_map`].
 #![deny(missing_docs)]
 
 pub mod build;
 pub mod error;
 pub mod html;
 pub mod image_map;
+pub mod legend;
 pub mod page;
 pub mod plots;
 pub mod results;

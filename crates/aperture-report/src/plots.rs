@@ -284,13 +284,20 @@ where
     };
     root.fill(&WHITE).map_err(e)?;
     let (x0, x1, y0, y1) = axis_bounds(chart, log_x);
-    // curves of a chart with point marks rise to the right (scaling laws):
-    // the legend goes where they are low
-    let legend_at = if marks.is_empty() {
-        SeriesLabelPosition::UpperRight
-    } else {
-        SeriesLabelPosition::UpperLeft
+    // the legend goes to the corner that hides the least of the data; the
+    // plot area is the root less the label areas, margins and caption below
+    let (w_px, h_px) = root.dim_in_pixel();
+    let frame = crate::legend::Frame {
+        x: (x0, x1),
+        y: (y0, y1),
+        log_x,
+        log_y: chart.log_y,
+        plot_px: (
+            (w_px as f64 - 60.0 - 24.0).max(1.0),
+            (h_px as f64 - 42.0 - 24.0 - 22.0).max(1.0),
+        ),
     };
+    let legend_at = crate::legend::corner(chart, marks, &frame);
     let mut builder = ChartBuilder::on(&root);
     builder
         .caption(&chart.title, ("sans-serif", 18))
