@@ -23,10 +23,11 @@ strehl=$("$py" -c "import aperture; print(aperture.psf(aperture.Design.from_toml
 echo "strehl = $strehl"
 [ "$strehl" = "1.0" ] || { echo "python-check: expected 1.0" >&2; exit 1; }
 echo "== test oracles"
-"$py" -m pip install -q pytest scikit-image scipy prysm
+# prysm 0.21 imports pkg_resources, which setuptools 81 removed
+"$py" -m pip install -q pytest scikit-image scipy prysm "setuptools<81"
 echo "== pytest python/tests"
 set +e
-"$py" -m pytest -q python/tests
+APERTURE_REQUIRE_PEERS=1 "$py" -m pytest -q python/tests
 rc=$?
 set -e
 if [ "$rc" -eq 5 ]; then

@@ -26,6 +26,18 @@ def camera():
     return np.asarray(Image.open(REPO / "data" / "images" / "camera.png"), dtype=np.float64) / 255.0
 
 
+def peer(module: str):
+    """Import a cross-check peer (prysm, scikit-image). scripts/python-check.sh
+    installs them and sets APERTURE_REQUIRE_PEERS=1, so there a missing peer
+    fails the test instead of skipping it; elsewhere the test is skipped."""
+    import importlib
+    import os
+
+    if os.environ.get("APERTURE_REQUIRE_PEERS") == "1":
+        return importlib.import_module(module)
+    return pytest.importorskip(module)
+
+
 def close_to_golden(value, golden, path="", rel=1e-9, abs_=1e-12):
     """Field-by-field comparison with the Rust golden test's tolerance."""
     if isinstance(golden, dict):

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import aperture
-from conftest import EXAMPLES
+from conftest import EXAMPLES, peer
 
 
 def test_acceptance_line(clear_f2):
@@ -37,7 +37,7 @@ def _prysm_pupil(design_samples):
 
 
 def test_psf_and_mtf_match_prysm(clear_f2):
-    prysm = pytest.importorskip("prysm", reason="prysm is installed in the CI test venv")
+    prysm = peer("prysm")
     from prysm.geometry import circle
     from prysm.otf import mtf_from_psf
     from prysm.propagation import Wavefront

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import aperture
+from conftest import peer
 
 
 def fourier_shift(image, dy, dx):
@@ -17,7 +18,7 @@ def fourier_shift(image, dy, dx):
 
 @pytest.mark.parametrize("dy,dx", [(3.3, -7.6), (-12.25, 0.4), (0.07, 5.93)])
 def test_register_agrees_with_scikit_image(camera, dy, dx):
-    registration = pytest.importorskip("skimage.registration")
+    registration = peer("skimage.registration")
     ref = camera[64:320, 96:352]
     moved = fourier_shift(ref, dy, dx)
     ours = np.array(aperture.register(ref, moved))

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import aperture
+from conftest import peer
 
 
 def gaussian_psf(size=15, sigma=1.6):
@@ -32,7 +33,7 @@ def test_convolve_is_circular_and_keeps_flux(camera):
 
 
 def test_richardson_lucy_matches_scikit_image(camera):
-    restoration = pytest.importorskip("skimage.restoration")
+    restoration = peer("skimage.restoration")
     psf = gaussian_psf()
     scene = padded_scene(camera)
     blurred = aperture.convolve(scene, psf)
@@ -43,7 +44,7 @@ def test_richardson_lucy_matches_scikit_image(camera):
 
 
 def test_flat_wiener_matches_scikit_image_with_an_impulse_regulariser(camera):
-    restoration = pytest.importorskip("skimage.restoration")
+    restoration = peer("skimage.restoration")
     psf = gaussian_psf()
     blurred = aperture.convolve(camera, psf)
     ours = aperture.wiener(blurred, psf, 1e-3, prior="flat")
