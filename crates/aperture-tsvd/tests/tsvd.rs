@@ -84,16 +84,65 @@ fn svd_reconstructs_the_point_scan_matrix() {
     assert!(frobenius(&(u.t().dot(&u) - eye(324))) < 1e-10);
     assert!(frobenius(&(v.t().dot(&v) - eye(324))) < 1e-10);
     assert!(s.windows(2).all(|w| w[0] >= w[1]) && s[323] >= 0.0);
-    // H·x from the matrix equals the operator applied directly (linearity of
-    // the scan and its column order)
-    let x = scene(20);
-    let hx = h.dot(&Array1::from(flatten(&x)));
-    let direct = model.apply(&x);
-    let err = hx
+    // Hᵀ·y against the adjoint of the model written out here: back-project
+    // each box (1/f² per covered object pixel), then the blur, whose matrix
+    // with zero boundary is symmetric (an even kernel, w[i − j])
+    let mut rng = StdRng::seed_from_u64(18);
+    let y: Vec<f64> = (0..324)
+        .map(|_| Normal::new(0.0, 1.0).unwrap().sample(&mut rng))
+        .collect();
+    let hty = h.t().dot(&Array1::from(y.clone()));
+    let expected = flatten(&blur_zero(&back_project(&y, 20, 6), 1.0));
+    let err = hty
         .iter()
-        .zip(&direct)
+        .zip(&expected)
         .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-    assert!(err < 1e-12, "{err}");
+    assert!(err < 1e-12, "Hᵀy vs the adjoint: {err}");
+}
+
+/// Adjoint of the 3×3 array's sampling: sub-imager k at offset (k/3, k%3)
+/// spreads each sample over its 3×3 box with weight 1/9.
+fn back_project(y: &[f64], object_n: usize, sub_n: usize) -> Array2<f64> {
+    let mut x = Array2::zeros((object_n, object_n));
+    for (k, sub) in y.chunks(sub_n * sub_n).enumerate() {
+        let (dy, dx) = (k / 3, k % 3);
+        for (p, v) in sub.iter().enumerate() {
+            let (i, j) = (p / sub_n, p % sub_n);
+            for a in 0..3 {
+                for b in 0..3 {
+                    x[[3 * i + dy + a, 3 * j + dx + b]] += v / 9.0;
+                }
+            }
+        }
+    }
+    x
+}
+
+/// Separable Gaussian blur of standard deviation `sigma`, truncated at 3σ,
+/// unit sum, zero outside the grid.
+fn blur_zero(x: &Array2<f64>, sigma: f64) -> Array2<f64> {
+    let r = (3.0 * sigma).ceil() as isize;
+    let w: Vec<f64> = (-r..=r)
+        .map(|t| (-(t * t) as f64 / (2.0 * sigma * sigma)).exp())
+        .collect();
+    let total: f64 = w.iter().sum();
+    let (rows, cols) = x.dim();
+    let mut out = Array2::zeros((rows, cols));
+    for i in 0..rows as isize {
+        for j in 0..cols as isize {
+            let mut s = 0.0;
+            for (a, wa) in (-r..=r).zip(&w) {
+                for (b, wb) in (-r..=r).zip(&w) {
+                    let (p, q) = (i + a, j + b);
+                    if p >= 0 && q >= 0 && p < rows as isize && q < cols as isize {
+                        s += wa * wb * x[[p as usize, q as usize]];
+                    }
+                }
+            }
+            out[[i as usize, j as usize]] = s / (total * total);
+        }
+    }
+    out
 }
 
 /// Naive DFT magnitudes `|Σ_t k_t·exp(−i2π f·t/n)|` of a 2D kernel laid on an

@@ -181,6 +181,22 @@ fn measurement_matrix_of_a_point_scan_matches_the_operator() {
         .zip(&ax)
         .fold(0.0f64, |e, (a, b)| e.max((a - b).abs()));
     assert!(err < 1e-12, "{err}");
+    // H is filled from `apply`, so H·x above only checks the scan; the
+    // adjoint is coded separately and must equal Hᵀ on a random y
+    let mut rng = StdRng::seed_from_u64(18);
+    let y: Vec<f64> = (0..900).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let mut aty = vec![0.0; 900];
+    op.adjoint(&y, &mut aty);
+    let hty = h.t().dot(&ndarray::Array1::from(y));
+    let scale = hty.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let err = hty
+        .iter()
+        .zip(&aty)
+        .fold(0.0f64, |e, (a, b)| e.max((a - b).abs()));
+    assert!(
+        err < 1e-12 * scale.max(1.0),
+        "Hᵀy vs adjoint: {err} (max {scale})"
+    );
     // every column (a point source) carries unit light per frame: Σ_i H_ij = K/r²
     let col_sum = h.column(17).sum();
     assert!((col_sum - 9.0 / 9.0).abs() < 1e-12, "{col_sum}");
