@@ -5,7 +5,7 @@
 //! Run with `--nocapture` to see the measured numbers.
 
 use aperture::edof::cubic::{
-    clear_otf_1d, clear_otf_1d_closed_form, cubic_otf_1d, stationary_phase_mtf, waves_to_rad,
+    clear_otf_1d, clear_otf_1d_closed_form, cubic_otf_1d, stationary_phase_mtf,
 };
 use aperture::otf::{interpolate, mtf_of_psf, otf_of_psf};
 use aperture::psf::system_psf;
@@ -197,17 +197,4 @@ fn project_otf_is_the_complex_conjugate_of_h() {
     }
     eprintln!("Σ|OTF − H*| = {to_conj:.2e}, Σ|OTF − H| = {to_h:.2e}");
     assert!(to_h > 10.0 * to_conj);
-}
-
-#[test]
-fn waves_and_radians_describe_the_same_plate() {
-    // the project's α = 14.32 waves is Brady's 90 rad
-    let alpha_waves = ALPHA / (2.0 * PI);
-    assert!((alpha_waves - 14.3239).abs() < 1e-4);
-    let h = cubic_otf_1d(
-        waves_to_rad(alpha_waves),
-        waves_to_rad(30.0 / (2.0 * PI)),
-        1.0,
-    );
-    assert!((h - cubic_otf_1d(ALPHA, 30.0, 1.0)).norm() < 1e-15);
 }

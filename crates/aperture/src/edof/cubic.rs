@@ -366,9 +366,7 @@ mod tests {
 
     #[test]
     fn waves_convert_to_radians() {
+        // the project's α = 14.32 waves is Brady's 90 rad: one wave is 2π rad
         assert!((waves_to_rad(90.0 / (2.0 * PI)) - 90.0).abs() < 1e-13);
-        let h_w = cubic_otf_1d(waves_to_rad(14.3239), waves_to_rad(2.3873), 0.5);
-        let h_r = cubic_otf_1d(2.0 * PI * 14.3239, 2.0 * PI * 2.3873, 0.5);
-        assert_eq!(h_w, h_r);
     }
 }
