@@ -1,7 +1,8 @@
 //! `tombo::simulate` against the core: without depth it is the core's
 //! capture of the cropped scene with the same design and seed; a depth map
 //! all at infinity (the sky, zero parallax under the `DepthMap` rule) gives
-//! the same frames and the designed shifts, with the reference distance ∞.
+//! the same frames and the designed shifts, with the reference distance ∞;
+//! the fixed-pattern draws are uncorrelated with the noise draws.
 
 use aperture::imaging::depth::DepthMap;
 use aperture_workflows::tombo::{
@@ -97,4 +98,74 @@ fn a_depth_pixel_outside_the_rule_is_named() {
     );
     let sky = Array2::from_elem((4, 4), f64::INFINITY);
     assert!(aperture_workflows::tombo::depth_map("--depth z.npy", sky).is_ok());
+}
+
+/// Sample correlation of two equally long sequences.
+fn correlation(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len() as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma) * (x - ma);
+        sbb += (y - mb) * (y - mb);
+    }
+    sab / (saa * sbb).sqrt()
+}
+
+#[test]
+fn the_fixed_pattern_is_drawn_apart_from_the_noise() {
+    // both are N(0,1) draws frame after frame in row-major order: from one
+    // stream the gain of every frame would copy its noise (correlation 1).
+    // Independent draws have a sample correlation of std 1/√n, so
+    // |r| < 4/√n fails with probability 6·10⁻⁵ for a fixed seed.
+    let d = aperture_io::multiaperture::parse(DESIGN, "t").unwrap();
+    let s = scene((64, 68));
+    let seed = 7;
+    let run = |fixed_pattern| {
+        simulate(&SimulateSpec {
+            design: &d,
+            scene: s.clone(),
+            depth: None,
+            fixed_pattern,
+            seed,
+        })
+        .unwrap()
+    };
+    let noisy = run(None);
+    let pattern = run(Some(FixedPatternSpec {
+        gain_std: 0.01,
+        offset_std: 0.002,
+    }))
+    .fixed_pattern
+    .expect("the pattern drawn");
+    let (mut design, _) = design_for(&d, (16, 17), seed).unwrap();
+    design.snr_db = None;
+    let clean = aperture::superres::simulate(&design, &s).unwrap();
+    let noise: Vec<f64> = noisy
+        .frames
+        .iter()
+        .zip(&clean.frames)
+        .flat_map(|(a, b)| (a - b).into_iter())
+        .collect();
+    let gain: Vec<f64> = pattern
+        .gain
+        .iter()
+        .flat_map(|g| g.iter().copied())
+        .collect();
+    let offset: Vec<f64> = pattern
+        .offset
+        .iter()
+        .flat_map(|o| o.iter().copied())
+        .collect();
+    let n = noise.len();
+    assert_eq!((n, gain.len(), offset.len()), (16 * 16 * 17, n, n));
+    // the noise is there: 40 dB below the clean frames' spread
+    assert!(noise.iter().any(|v| *v != 0.0));
+    let bound = 4.0 / (n as f64).sqrt();
+    for (name, draws) in [("gain", &gain), ("offset", &offset)] {
+        let r = correlation(&noise, draws);
+        eprintln!("correlation(noise, {name}) = {r:.4} (bound {bound:.4})");
+        assert!(r.abs() < bound, "{name}: r = {r}");
+    }
 }
