@@ -368,20 +368,73 @@ fn psf_clear_f2_files_and_values() {
     assert_eq!(printed, summary, "stdout JSON differs from summary.json");
 }
 
+/// Strehl ratio `|Σ A·e^{i2πW}|²/(Σ A)²` and `Σ A` of a binary pupil sampled
+/// at the pixel centres `x_j = (j − (n−1)/2)·2/n` (the aberration-free peak
+/// is on axis, so this is the on-axis intensity over the clear pupil's peak).
+fn sampled_strehl(
+    n: usize,
+    inside: impl Fn(f64, f64) -> bool,
+    w: impl Fn(f64, f64) -> f64,
+) -> (f64, f64) {
+    let c = |j: usize| (j as f64 - (n as f64 - 1.0) / 2.0) * 2.0 / n as f64;
+    let (mut re, mut im, mut a) = (0.0, 0.0, 0.0);
+    for i in 0..n {
+        for j in 0..n {
+            let (x, y) = (c(j), c(i));
+            if inside(x, y) {
+                let ph = 2.0 * PI * w(x, y);
+                re += ph.cos();
+                im += ph.sin();
+                a += 1.0;
+            }
+        }
+    }
+    ((re * re + im * im) / (a * a), a)
+}
+
 #[test]
 fn psf_runs_the_other_examples() {
+    // cubic_f2: a 512² square with W = 14.32·(x³ + y³); log_asphere_f2: a
+    // 256-sample disk with W = 6·ln(1 + ρ²) − 4.5·ρ² (the log asphere of
+    // crates/aperture/src/pupil/phase.rs plus the re-centring defocus)
+    let cubic = sampled_strehl(512, |_, _| true, |x, y| 14.32 * (x.powi(3) + y.powi(3)));
+    let log_asphere = sampled_strehl(
+        256,
+        |x, y| x * x + y * y <= 1.0,
+        |x, y| {
+            let r2 = x * x + y * y;
+            6.0 * (1.0 + r2).ln() - 4.5 * r2
+        },
+    );
     let dir = tmp();
-    for (file, name, side) in [
-        ("cubic_f2.toml", "cubic_f2", 1024),
-        ("log_asphere_f2.toml", "log_asphere_f2", 512),
+    for (file, name, side, (strehl, a_sum)) in [
+        ("cubic_f2.toml", "cubic_f2", 1024, cubic),
+        ("log_asphere_f2.toml", "log_asphere_f2", 512, log_asphere),
     ] {
         let out = dir.path().join(name);
         aperture_in(dir.path(), &["psf", s(&example(file)), "--out", s(&out)]).expect_code(0);
-        assert_psf_outputs(&out, side);
+        let psf = assert_psf_outputs(&out, side);
         let summary = read_json(&out.join("summary.json"));
         assert_eq!(summary["design"]["name"], name);
-        let strehl = num(&summary, "strehl");
-        assert!(strehl > 0.0 && strehl < 1.0, "{name}: strehl = {strehl}");
+        eprintln!(
+            "{name}: strehl {} (direct sum {strehl})",
+            num(&summary, "strehl")
+        );
+        assert_rel(
+            num(&summary, "strehl"),
+            strehl,
+            1e-9,
+            &format!("{name}: strehl"),
+        );
+        // the unit-sum clear PSF peaks at (Σ A)²/(M²·Σ A²) = Σ A/M² (Parseval, A ∈ {0, 1})
+        let centre = psf[[side / 2, side / 2]];
+        let clear_peak = a_sum / (side * side) as f64;
+        assert_rel(
+            centre / clear_peak,
+            strehl,
+            1e-9,
+            &format!("{name}: on-axis ratio"),
+        );
         let mtf = Csv::read(&out.join("mtf.csv"));
         assert_close(mtf.column("mtf_x")[0], 1.0, 1e-9, "MTF at DC");
     }
