@@ -1,8 +1,8 @@
 //! Physics against analytic references, and oracles (release mode).
 
 use aperture::analytic::{
-    airy_encircled_energy, circular_mtf, defocus_strehl, gaussian_beam_radius, square_mtf,
-    J1_FIRST_ZERO,
+    airy_encircled_energy, airy_intensity, bessel_j, circular_mtf, defocus_strehl,
+    gaussian_beam_radius, square_mtf, J1_FIRST_ZERO,
 };
 use aperture::field::Field;
 use aperture::grid::{Grid, Plane};
@@ -217,28 +217,71 @@ fn fresnel_gaussian_beam_radius_within_1_percent() {
     ));
 }
 
+/// Unit-energy Airy intensity per unit area at radius `r_m`:
+/// `π/(4λ²N²)·[2J₁(v)/v]²`, `v = πr/(λN)` (Born & Wolf §8.5.2).
+fn airy_per_area(r_m: f64, lambda: f64, n_f: f64) -> f64 {
+    PI / (4.0 * (lambda * n_f).powi(2)) * airy_intensity(PI * r_m / (lambda * n_f))
+}
+
 #[test]
-fn polychromatic_flat_spectrum_is_the_weighted_sum_of_its_parts() {
+fn polychromatic_clear_psf_is_the_weighted_airy_sum() {
+    // a clear disk of 256 samples at 500, 550 and 600 nm with weights 1, 2, ½:
+    // PSF(r) ∝ Σ_k w_k·Airy_k(r), each Airy scaled by its λ_k and of unit energy
+    let (lambdas, weights) = ([500e-9, 550e-9, 600e-9], [1.0, 2.0, 0.5]);
+    let mut sys = clear(550e-9, 2.0, 256, 2.0);
+    sys.spectrum = Spectrum::weighted(lambdas.to_vec(), weights.to_vec());
+    let poly = system_psf(&sys, 0.0).unwrap();
+    let (g, c) = (&poly.grid, poly.grid.cols / 2);
+    // energy per pixel of the weighted band; the unit-sum PSF divides it by
+    // the energy the grid holds: all of it for the shortest wavelength (its
+    // window is one full period), at least 1 − 2λN/(π²h) for the others (the
+    // Airy tail beyond the half-width h, Born & Wolf §8.5.2)
+    let wsum: f64 = weights.iter().sum();
+    let band = |r: f64| {
+        lambdas
+            .iter()
+            .zip(&weights)
+            .map(|(l, w)| w * airy_per_area(r, *l, 2.0))
+            .sum::<f64>()
+            * g.dx
+            * g.dx
+            / wsum
+    };
+    let h = c as f64 * g.dx;
+    let tail: f64 = lambdas
+        .iter()
+        .zip(&weights)
+        .map(|(l, w)| w * 2.0 * l * 2.0 / (PI * PI * h))
+        .sum::<f64>()
+        / wsum;
+    let centre = poly.data[[c, c]];
+    let excess = centre / band(0.0) - 1.0;
+    eprintln!(
+        "centre {centre:.6e}, weighted Airy {:.6e}: excess {excess:.2e} (tail {tail:.2e})",
+        band(0.0)
+    );
+    // 5e-4 for the 256-sample staircase disk, whose area (and so peak) is
+    // within 1e-4 of the disk's (the annulus test measures the same count)
+    assert!(excess > -5e-4 && excess < tail + 5e-4, "{excess}");
+    // the profile along x through the first two dark rings of every member
+    let mut worst: f64 = 0.0;
+    for j in 1..=8 {
+        let r = g.x(c + j);
+        worst = worst.max((poly.data[[c, c + j]] / centre - band(r) / band(0.0)).abs());
+    }
+    eprintln!("worst profile difference over the peak: {worst:.2e}");
+    // measured 5.6e-5: the staircase edge of the disk, O(1/n) of the edge ring's weight
+    assert!(worst < 3e-4, "{worst}");
+}
+
+#[test]
+fn polychromatic_strehl_lies_within_its_band() {
     let pupil = Pupil::circle().with(PhaseTerm::Defocus { w20_waves: 0.3 });
     let mut sys = System::new(550e-9, 0.05, 2.0, pupil, 64, 2.0);
     sys.spectrum = Spectrum::weighted(vec![500e-9, 550e-9, 600e-9], vec![1.0, 1.0, 1.0]);
     let poly = system_psf(&sys, 0.0).unwrap();
-    let grid = polychromatic_grid(&sys);
-    assert_eq!(poly.grid, grid);
+    assert_eq!(poly.grid, polychromatic_grid(&sys));
     let sampled = sys.pupil.sample(64, sys.diameter_m());
-    let mut sum = ndarray::Array2::<f64>::zeros((grid.rows, grid.cols));
-    for l in &sys.spectrum.wavelengths_m {
-        let scale = sys.spectrum.reference_m / l;
-        sum = sum + mono_psf_on_grid(&sampled, scale, 0.0, *l, 2.0, &grid).unwrap();
-    }
-    sum /= sum.sum();
-    let worst = poly
-        .data
-        .iter()
-        .zip(sum.iter())
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
-    assert!(worst < 1e-14);
     // a one-line spectrum through the MFT path equals the FFT PSF
     let mut mono = sys.clone();
     mono.spectrum = Spectrum::mono(500e-9);
@@ -326,7 +369,7 @@ fn undersampled_phase_is_refused_with_the_sampling_needed() {
 }
 
 #[test]
-fn annulus_and_zernike_strehl_follow_marechal() {
+fn zernike_strehl_follows_marechal() {
     // Maréchal: S ≈ exp(−(2πσ)²) for small RMS σ (waves)
     let pupil = Pupil::circle().with(PhaseTerm::Zernike {
         noll: 11,
@@ -339,14 +382,53 @@ fn annulus_and_zernike_strehl_follow_marechal() {
         "{} vs {expected}",
         psf.strehl
     );
-    // an annulus conserves energy and has a central peak ≥ a disk of the same outer radius relative to its area
+}
+
+#[test]
+fn annulus_peak_and_first_dark_ring() {
+    let eps = 0.3;
     let ann = Pupil {
-        aperture: Aperture::Annulus { obscuration: 0.3 },
+        aperture: Aperture::Annulus { obscuration: eps },
         phase: vec![],
     };
-    let p = system_psf(&System::new(550e-9, 0.05, 2.0, ann, 128, 2.0), 0.0).unwrap();
+    let sys = System::new(550e-9, 0.05, 2.0, ann, 256, 2.0);
+    let p = system_psf(&sys, 0.0).unwrap();
     assert!((p.data.sum() - 1.0).abs() < 1e-12);
     assert!((p.strehl - 1.0).abs() < 1e-12);
+    // unit-sum PSFs of a clear pupil of area S: the on-axis field is ∝ S and
+    // the total energy ∝ S, so the peak is ∝ S²/S = S; at equal outer
+    // diameter the annulus peaks at (1 − ε²) of the disk
+    let disk = system_psf(&clear(550e-9, 2.0, 256, 2.0), 0.0).unwrap();
+    let ratio = p.centre_value() / disk.centre_value();
+    eprintln!(
+        "annulus/disk peak {ratio:.6} vs 1 − ε² = {}",
+        1.0 - eps * eps
+    );
+    // the sampled areas count pixels inside a staircase boundary (measured
+    // 0.910080, 9e-5 from 1 − ε²)
+    assert!((ratio / (1.0 - eps * eps) - 1.0).abs() < 5e-4, "{ratio}");
+    // intensity ∝ [2J₁(v)/v − ε²·2J₁(εv)/(εv)]² (Born & Wolf §8.6): the first
+    // dark ring is the first root of J₁(v) = ε·J₁(εv), found by bisection
+    let f = |v: f64| bessel_j(1, v) - eps * bessel_j(1, eps * v);
+    let (mut lo, mut hi) = (2.0, J1_FIRST_ZERO);
+    assert!(f(lo) > 0.0 && f(hi) < 0.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let expected = 0.5 * (lo + hi) / PI;
+    // MFT at λN/32 around the ring, as for the Airy ring
+    let pupil = sys.pupil.sample(256, sys.diameter_m());
+    let grid = Grid::centred(96, 550e-9 * 2.0 / 32.0, Plane::Image);
+    let psf = mono_psf_on_grid(&pupil, 1.0, 0.0, 550e-9, 2.0, &grid).unwrap();
+    let row: Vec<f64> = (0..96).map(|j| psf[[48, j]]).collect();
+    let r = first_dark_ring_lambda_n(&row, 48, 1.0 / 32.0);
+    eprintln!("annulus ε = {eps}: ring at {r:.4} λN, closed form {expected:.4} λN");
+    assert!((r / expected - 1.0).abs() < 0.005, "{r} vs {expected}");
 }
 
 #[test]
