@@ -1,7 +1,6 @@
 //! Image formation over depth (`aperture::imaging::formation`).
 
 use aperture::dof;
-use aperture::imaging::fft_convolve_same;
 use aperture::imaging::formation::{
     assign_layers, form_from_depth_map, form_from_planes, integrate_pixels, DepthPlane, Edges,
     FocusedLens, FormationOptions, LayerSpec,
@@ -66,16 +65,40 @@ fn opts(occlusion: bool, edges: Edges) -> FormationOptions {
     }
 }
 
+/// `Σ_{p,q} h[p][q]·image[i − (p − c)][j − (q − c)]` by direct summation,
+/// `c` the kernel centre `(rows/2, cols/2)`; outside the image the samples
+/// wrap around (`periodic`) or are zero.
+fn direct_convolution(image: &Array2<f64>, h: &Array2<f64>, periodic: bool) -> Array2<f64> {
+    let (n, m) = (image.nrows() as isize, image.ncols() as isize);
+    let (c_r, c_c) = ((h.nrows() / 2) as isize, (h.ncols() / 2) as isize);
+    Array2::from_shape_fn(image.dim(), |(i, j)| {
+        let mut s = 0.0;
+        for ((p, q), w) in h.indexed_iter() {
+            let (y, x) = (
+                i as isize - (p as isize - c_r),
+                j as isize - (q as isize - c_c),
+            );
+            if periodic {
+                s += w * image[[y.rem_euclid(n) as usize, x.rem_euclid(m) as usize]];
+            } else if (0..n).contains(&y) && (0..m).contains(&x) {
+                s += w * image[[y as usize, x as usize]];
+            }
+        }
+        s
+    })
+}
+
 #[test]
 fn single_layer_equals_plain_convolution() -> Result<()> {
-    let n = 128;
+    // the references are direct sums, independent of the FFT convolutions
+    let n = 64;
     let image = texture(n);
     let depth = Array2::from_elem((n, n), z_for(1.5));
     let w = lens().w20_waves(depth[[0, 0]]);
     assert!((w - 1.5).abs() < 1e-9, "w20 {w}");
     let h = psf(w)?;
-    let periodic = convolve_periodic(&image, &h)?;
-    let zero = fft_convolve_same(&image, &h)?;
+    let periodic = direct_convolution(&image, &h, true);
+    let zero = direct_convolution(&image, &h, false);
     for occlusion in [true, false] {
         for (edges, reference) in [(Edges::Periodic, &periodic), (Edges::Zero, &zero)] {
             let out = form_from_depth_map(
