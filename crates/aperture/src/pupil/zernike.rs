@@ -85,8 +85,10 @@ pub fn noll_to_nm(j: u32) -> Option<(u32, i32)> {
 /// coefficient comes from the exact ratio
 /// `c_{k+1}/c_k = −(a−k)(b−k)/((k+1)(n−k))` with `a = (n+|m|)/2`,
 /// `b = (n−|m|)/2`. The polynomial is then evaluated as
-/// `ρ^|m| · P(ρ²)` with Horner's scheme. This stays accurate to roughly
-/// `1e-11` absolute on `ρ ∈ [0, 1]` up to `n ≈ 20`.
+/// `ρ^|m| · P(ρ²)` with Horner's scheme. Against the exact integer sum it
+/// stays within `1e-11` absolute on `ρ ∈ [0, 1]` up to `n = 17` and within
+/// `1e-10` up to `n = 20` (worst 9.1e-11, at `ρ = 1`): the rounding grows
+/// with `Σ|c_k|`, about 8.1e6 at `n = 20`.
 ///
 /// Returns `0.0` when `|m| > n` or `n − |m|` is odd (the polynomial is
 /// identically zero there). `R_n^|m|(1) = 1` for every valid pair. Values of
@@ -223,12 +225,97 @@ mod tests {
         assert_eq!(radial(2, 4, 0.5), 0.0);
     }
 
+    /// `R_n^m(p/q)` from the explicit sum (Noll 1976, Eq. 2; Born & Wolf,
+    /// *Principles of Optics*, §9.2.1), evaluated exactly in integers and
+    /// rounded once:
+    /// `q^n R_n^m(p/q) = Σ_k (−1)^k (n−k)! / (k! ((n+m)/2−k)! ((n−m)/2−k)!) p^(n−2k) q^(2k)`.
+    /// For `n ≤ 20` the coefficient magnitudes sum to less than `2^23`, and
+    /// with `0 ≤ p ≤ q ≤ 32` every term is below `2^123`, so the `i128` sum
+    /// is exact; the two conversions and the division cost a few ulp.
+    fn radial_exact(n: u32, m: u32, p: i128, q: i128) -> f64 {
+        assert!(n <= 20 && (1..=32).contains(&q) && (0..=q).contains(&p));
+        let fact = |k: u32| (1..=i128::from(k)).product::<i128>();
+        let mut num = 0_i128;
+        for k in 0..=(n - m) / 2 {
+            let c = fact(n - k) / (fact(k) * fact((n + m) / 2 - k) * fact((n - m) / 2 - k));
+            let term = c * p.pow(n - 2 * k) * q.pow(2 * k);
+            num += if k % 2 == 0 { term } else { -term };
+        }
+        num as f64 / q.pow(n) as f64
+    }
+
+    /// Accuracy `radial` is held to (see its documentation). Measured worst
+    /// absolute errors on the grids below: 8.8e-12 at n = 17, 2.2e-11 at
+    /// n = 18, 3.3e-11 at n = 19, 9.1e-11 at n = 20 (all at ρ = 1, where
+    /// Horner's rounding grows with Σ|c_k| ≈ 8.1e6 at n = 20); below
+    /// n = 10 the error is under 1e-14.
+    fn radial_tolerance(n: u32) -> f64 {
+        if n <= 17 {
+            1e-11
+        } else {
+            1e-10
+        }
+    }
+
+    /// Radii `p/q` for three denominators, so the grid is not only dyadic;
+    /// every grid includes both ends, ρ = 0 and ρ = 1.
+    fn exact_radii() -> impl Iterator<Item = (i128, i128)> {
+        [32_i128, 27, 25]
+            .into_iter()
+            .flat_map(|q| (0..=q).map(move |p| (p, q)))
+    }
+
     #[test]
-    fn radial_is_one_at_the_edge_up_to_order_20() {
+    fn radial_matches_exact_integer_sums_on_a_grid_up_to_order_20() {
         for n in 0..=20_u32 {
             for m in (n % 2..=n).step_by(2) {
-                let v = radial(n, m, 1.0);
-                assert!((v - 1.0).abs() < 1e-9, "R_{n}^{m}(1) = {v}");
+                for (p, q) in exact_radii() {
+                    let rho = p as f64 / q as f64;
+                    let (got, want) = (radial(n, m, rho), radial_exact(n, m, p, q));
+                    assert!(
+                        (got - want).abs() <= radial_tolerance(n),
+                        "R_{n}^{m}({p}/{q}) = {got}, exact sum {want}"
+                    );
+                }
+                // R_n^m(1) = 1 (Born & Wolf §9.2.1): checks the reference too.
+                assert_eq!(radial_exact(n, m, 1, 1), 1.0);
+            }
+        }
+    }
+
+    #[test]
+    fn zernike_matches_exact_radial_sums_and_de_moivre_harmonics_up_to_order_20() {
+        // Z_j = √(n+1) R (m = 0), √(2(n+1)) R cos(mθ) (m > 0) and
+        // √(2(n+1)) R sin(|m|θ) (m < 0) (Noll 1976, Eq. 3), with cos/sin(|m|θ)
+        // taken from (cos θ + i sin θ)^|m| by repeated multiplication.
+        for j in 1..=231_u32 {
+            let (n, m) = noll_to_nm(j).unwrap_or_else(|| panic!("j = {j}"));
+            let m_abs = m.unsigned_abs();
+            let norm = if m == 0 {
+                f64::from(n + 1).sqrt()
+            } else {
+                f64::from(2 * (n + 1)).sqrt()
+            };
+            for theta in [0.0, 0.7, 2.0, -1.3, std::f64::consts::FRAC_PI_2, 3.0] {
+                let (c1, s1) = (f64::cos(theta), f64::sin(theta));
+                let (mut cm, mut sm) = (1.0_f64, 0.0_f64);
+                for _ in 0..m_abs {
+                    (cm, sm) = (cm * c1 - sm * s1, cm * s1 + sm * c1);
+                }
+                let harmonic = match m {
+                    0 => 1.0,
+                    m if m > 0 => cm,
+                    _ => sm,
+                };
+                for (p, q) in exact_radii() {
+                    let want = norm * radial_exact(n, m_abs, p, q) * harmonic;
+                    let got = zernike_noll(j, p as f64 / q as f64, theta);
+                    let tol = norm * radial_tolerance(n) + 1e-13;
+                    assert!(
+                        (got - want).abs() <= tol,
+                        "Z_{j}({p}/{q}, {theta}) = {got}, want {want}"
+                    );
+                }
             }
         }
     }
