@@ -344,12 +344,19 @@ fn fourier_shifted_crops_at_40db_p95_within_005_px() {
         &fourier_shift_errors(PhaseCorrelation::default()),
     );
     assert!(p95 <= 0.05, "p95 = {p95}");
+    // Regression guard (the frames and noise are seeded, so the value is
+    // reproducible): measured p95 0.0153 px (max 0.0212), the figure the
+    // band_limit documentation quotes; 0.022 leaves room for a change of
+    // rounding, not for a lost sub-pixel refinement.
+    assert!(p95 <= 0.022, "p95 = {p95} regressed from 0.0153");
     // alias-free frames: the full band is as good or better
     let full = summary(
         "Fourier-shifted 128² crops, 40 dB, Hann + phase normalisation, full band",
         &fourier_shift_errors(FULL_BAND),
     );
     assert!(full <= 0.05, "p95 = {full}");
+    // Regression guard: measured 0.0114 px (max 0.0137).
+    assert!(full <= 0.022, "p95 = {full} regressed from 0.0114");
 }
 
 #[test]
@@ -359,6 +366,9 @@ fn box_decimated_shifts_at_40db_p95_within_005_px() {
         &box_decimated_errors(PhaseCorrelation::default()),
     );
     assert!(p95 <= 0.05, "p95 = {p95}");
+    // Regression guard (seeded frames and noise): measured p95 0.0141 px
+    // (max 0.0200), as the band_limit documentation quotes.
+    assert!(p95 <= 0.022, "p95 = {p95} regressed from 0.0141");
     // the reason for the default band limit: on aliased frames the full band
     // is pulled towards whole pixels
     let full = summary(

@@ -35,9 +35,9 @@ pub struct PhaseCorrelation {
     /// Nyquist that do not move with the shift (their phase is off by
     /// `2πk·s` for an alias of order `k`); they pull fractional shifts
     /// towards whole pixels. Default 0.6: on 4×4 box-decimated natural
-    /// images at 40 dB it brings the 95th-percentile error from 0.085 px
+    /// images at 40 dB it brings the 95th-percentile error from 0.078 px
     /// (full band) to 0.014 px, while on alias-free (Fourier-shifted) frames
-    /// it costs 0.008 → 0.015 px (`tests/registration.rs`).
+    /// it costs 0.011 → 0.015 px (`tests/registration.rs`).
     pub band_limit: f64,
     /// Smallest accepted ratio of the integer correlation peak to the RMS of
     /// the surface away from it. Default 12. Two independent noise frames
