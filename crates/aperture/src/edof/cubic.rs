@@ -249,9 +249,15 @@ mod tests {
         assert_eq!(rule.len(), 16);
         let wsum: f64 = rule.iter().map(|(_, w)| w).sum();
         assert!((wsum - 2.0).abs() < 1e-14, "Σw = {wsum}");
-        for deg in [2_i32, 10, 30] {
+        // every monomial up to degree 2·16 − 1 = 31, odd ones included
+        // (Abramowitz & Stegun 25.4.29)
+        for deg in 0..=31_i32 {
             let q: f64 = rule.iter().map(|(x, w)| w * x.powi(deg)).sum();
-            let exact = 2.0 / (deg as f64 + 1.0);
+            let exact = if deg % 2 == 0 {
+                2.0 / (deg as f64 + 1.0)
+            } else {
+                0.0
+            };
             assert!((q - exact).abs() < 1e-14, "x^{deg}: {q} vs {exact}");
         }
         // degree 32 is not integrated exactly: the rule has 16 nodes, and its

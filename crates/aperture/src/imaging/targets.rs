@@ -495,6 +495,28 @@ mod tests {
         // 45° line through a corner: a triangle of area 1/2; shifted by 0.5: 1/8
         assert!((mean_clamped_linear(1.0, 1.0, 0.0) - 0.5).abs() < 1e-15);
         assert!((mean_clamped_linear(0.5, 1.0, 0.0) - 0.125).abs() < 1e-15);
+        // any line: against a 20000-point midpoint sum of clamp(c − t·v, 0, 1)
+        // over v ∈ [v0, v0 + 1] (piecewise linear, so the sum's error is at
+        // most ~1/20000² per kink)
+        let samples = 20_000;
+        for c in [-0.7, 0.0, 0.2, 0.5, 0.93, 1.0, 1.6] {
+            for t in [0.0, 0.3, -0.8, 1.7, -4.0, 25.0] {
+                for v0 in [-0.5, 0.0, 0.25] {
+                    let direct = (0..samples)
+                        .map(|k| {
+                            let v = v0 + (k as f64 + 0.5) / samples as f64;
+                            (c - t * v).clamp(0.0, 1.0)
+                        })
+                        .sum::<f64>()
+                        / samples as f64;
+                    let m = mean_clamped_linear(c, t, v0);
+                    assert!(
+                        (m - direct).abs() < 1e-8,
+                        "c {c}, t {t}, v0 {v0}: {m} vs {direct}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

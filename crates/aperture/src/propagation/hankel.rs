@@ -567,13 +567,27 @@ mod tests {
 
     #[test]
     fn gauss_legendre_is_exact_to_degree_31() {
+        // An n-point Gauss–Legendre rule integrates every polynomial of
+        // degree ≤ 2n − 1 exactly (Abramowitz & Stegun 25.4.29): each
+        // monomial x^d on [−1, 1] gives 2/(d + 1) for even d, 0 for odd d.
         let (x, w) = gauss_legendre(GL_ORDER);
-        let s: f64 = w.iter().sum();
-        assert!((s - 2.0).abs() < 1e-14);
-        let m30: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(30)).sum();
-        assert!((m30 - 2.0 / 31.0).abs() < 1e-14);
-        let m31: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(31)).sum();
-        assert!(m31.abs() < 1e-15);
+        assert_eq!(2 * GL_ORDER - 1, 31);
+        for d in 0..=31_i32 {
+            let m: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(d)).sum();
+            let exact = if d % 2 == 0 {
+                2.0 / f64::from(d + 1)
+            } else {
+                0.0
+            };
+            assert!((m - exact).abs() < 1e-14, "x^{d}: {m} vs {exact}");
+        }
+        // and not beyond: the error on x³² is 2³³(16!)⁴/(33·(32!)²) ≈ 7.2e-10
+        let m32: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(32)).sum();
+        assert!(
+            (2.0 / 33.0 - m32 - 7.2e-10).abs() < 1e-11,
+            "{:e}",
+            2.0 / 33.0 - m32
+        );
     }
 
     #[test]

@@ -91,12 +91,23 @@ mod tests {
     fn keys_interpolates_and_reproduces_quadratics() {
         assert_eq!(keys_kernel(0.0), 1.0);
         assert!(keys_kernel(1.0).abs() < 1e-15 && keys_kernel(2.0).abs() < 1e-15);
-        // partition of unity and exact for linear data
+        // partition of unity and exact for linear data (any a), exact for
+        // quadratics only with a = −1/2 (Keys 1981, §III: the choice that
+        // makes the interpolation error O(h³)), not for cubics
         for t in [0.1, 0.37, 0.5, 0.9] {
             let w: Vec<f64> = (-1..3).map(|q| keys_kernel(t - q as f64)).collect();
-            assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-14);
-            let lin: f64 = (-1..3).zip(&w).map(|(q, w)| q as f64 * w).sum();
-            assert!((lin - t).abs() < 1e-14);
+            let moment =
+                |k: i32| -> f64 { (-1..3).zip(&w).map(|(q, w)| f64::from(q).powi(k) * w).sum() };
+            assert!((moment(0) - 1.0).abs() < 1e-14);
+            assert!((moment(1) - t).abs() < 1e-14);
+            assert!((moment(2) - t * t).abs() < 1e-14, "t = {t}: {}", moment(2));
+            // cubics are not reproduced: expanding the four taps gives
+            // Σ q³ W(t − q) = t³ + t(1 − t)(1 − 2t)
+            let cubic_error = t * (1.0 - t) * (1.0 - 2.0 * t);
+            assert!(
+                (moment(3) - t * t * t - cubic_error).abs() < 1e-14,
+                "t = {t}"
+            );
         }
     }
 }
