@@ -18,7 +18,6 @@ use aperture::through_focus::linspace;
 use ndarray::Array2;
 use num_complex::Complex64;
 use std::f64::consts::PI;
-use std::time::Instant;
 
 const LAMBDA: f64 = 500e-9;
 const SPOTS: [f64; 4] = [2.0, 4.0, 8.0, 16.0];
@@ -275,9 +274,12 @@ fn cross_section_rows_are_the_radial_fields() {
 }
 
 #[test]
-fn very_wide_aperture_is_fast_and_conserves_energy() {
+fn very_wide_aperture_needs_few_nodes_and_conserves_energy() {
     // a = 2·10⁴ λ, N = 5, 100 waves of defocus: a 2D FFT would need ≥ 800
     // pupil samples across and a window of several thousand; here ~4k nodes.
+    // The cost is counted in quadrature nodes (each radius costs one Bessel
+    // sum over them), not in wall-clock time, which a shared machine cannot
+    // assert.
     let lambda = 1e-6;
     let a = 2e4 * lambda;
     let n_f = 5.0;
@@ -289,15 +291,11 @@ fn very_wide_aperture_is_fast_and_conserves_energy() {
     let r = linspace(0.0, 1.25 * blur, 200);
     let focus = RadialFocus::new(lambda, f, a).unwrap();
     let nodes = focus.node_count(&clear, &r, &[z]).unwrap();
-    let t = Instant::now();
     let u = radial_focal_field(&clear, lambda, f, a, &r, z, 0).unwrap();
-    let secs = t.elapsed().as_secs_f64();
     assert_eq!(u.len(), 200);
     // energy check on a fine grid: ∫|U|² 2πr dr over the in-focus total 4λ²N²/π
     let rf = linspace(0.0, 1.25 * blur, 2001);
-    let t2 = Instant::now();
     let uf = radial_focal_field(&clear, lambda, f, a, &rf, z, 0).unwrap();
-    let secs_fine = t2.elapsed().as_secs_f64();
     let h = rf[1] - rf[0];
     let energy: f64 = rf
         .iter()
@@ -306,11 +304,13 @@ fn very_wide_aperture_is_fast_and_conserves_energy() {
         .sum::<f64>()
         / (4.0 * lambda * lambda * n_f * n_f / PI);
     eprintln!(
-        "a = 2e4 λ, N = 5, W20 = 100 waves: {nodes} nodes; 200 radii in {:.1} ms, 2001 radii in {:.1} ms; \
-         energy within 1.25 × geometric blur radius = {energy:.5}",
-        secs * 1e3,
-        secs_fine * 1e3
+        "a = 2e4 λ, N = 5, W20 = 100 waves: {nodes} nodes; \
+         energy within 1.25 × geometric blur radius = {energy:.5}"
     );
-    assert!(secs < 0.5, "took {secs} s");
+    // The defocus phase 2π·W20·ρ² alone runs through 100 cycles over the
+    // pupil, so no rule can use fewer than 2 nodes per cycle; measured 3632
+    // nodes, guarded at 4000 (the ~4k above), against 800² = 640 000 pupil
+    // samples for the FFT.
+    assert!((200..=4000).contains(&nodes), "{nodes} nodes");
     assert!(energy > 0.99 && energy < 1.0 + 1e-3);
 }
