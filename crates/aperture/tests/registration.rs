@@ -15,20 +15,56 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
 
-/// A test image as luminance in [0, 1] (RGB through Rec. 601 weights, as
-/// `image`'s `to_luma8` does).
+/// A test image as luminance in [0, 1]: RGB through `image`'s `to_luma8`,
+/// which applies the ITU-R BT.709 weights `0.2126 R + 0.7152 G + 0.0722 B`
+/// (Recommendation ITU-R BT.709-6, item 3.2; the weights of
+/// `aperture_io::images::REC709_WEIGHTS`), not Rec. 601's
+/// `0.299, 0.587, 0.114`; `luminance_is_rec709` pins this.
 fn load(name: &str) -> Array2<f64> {
     let path = format!(
         "{}/../../data/images/{name}.png",
         env!("CARGO_MANIFEST_DIR")
     );
-    let img = image::open(&path)
-        .unwrap_or_else(|e| panic!("{path}: {e}"))
-        .to_luma8();
+    luma(image::open(&path).unwrap_or_else(|e| panic!("{path}: {e}")))
+}
+
+fn luma(img: image::DynamicImage) -> Array2<f64> {
+    let img = img.to_luma8();
     let (w, h) = img.dimensions();
     Array2::from_shape_fn((h as usize, w as usize), |(i, j)| {
         img.get_pixel(j as u32, i as u32)[0] as f64 / 255.0
     })
+}
+
+#[test]
+fn luminance_is_rec709() {
+    // One pixel per triple; BT.709-6 item 3.2 weights, to the 8-bit step.
+    let triples: [[u8; 3]; 6] = [
+        [255, 0, 0],
+        [0, 255, 0],
+        [0, 0, 255],
+        [51, 102, 204],
+        [200, 30, 90],
+        [128, 128, 128],
+    ];
+    let rgb = image::RgbImage::from_fn(triples.len() as u32, 1, |x, _| {
+        image::Rgb(triples[x as usize])
+    });
+    let y = luma(image::DynamicImage::ImageRgb8(rgb));
+    let weighted = |w: [f64; 3], [r, g, b]: [u8; 3]| {
+        (w[0] * f64::from(r) + w[1] * f64::from(g) + w[2] * f64::from(b)) / 255.0
+    };
+    for (k, t) in triples.into_iter().enumerate() {
+        let want = weighted([0.2126, 0.7152, 0.0722], t);
+        assert!(
+            (y[[0, k]] - want).abs() <= 1.0 / 255.0,
+            "{t:?}: {} vs {want}",
+            y[[0, k]]
+        );
+    }
+    // Rec. 601 would give pure red 76/255 and pure green 150/255: far outside.
+    let rec601 = weighted([0.299, 0.587, 0.114], triples[0]);
+    assert!((y[[0, 0]] - rec601).abs() > 20.0 / 255.0);
 }
 
 fn crop(img: &Array2<f64>, r0: usize, c0: usize, n: usize) -> Array2<f64> {
@@ -478,10 +514,9 @@ fn register_all_matches_single_calls_and_names_bad_frames() {
     // centre of mass through the same entry point
     let com = register_all(&reference, &frames, Method::CentreOfMass(Background::None)).unwrap();
     assert_eq!(com.len(), frames.len());
-    assert_eq!(
-        com[2],
-        centre_of_mass(&reference, &frames[2], Background::None).unwrap()
-    );
+    for (f, c) in frames.iter().zip(&com) {
+        assert_eq!(*c, centre_of_mass(&reference, f, Background::None).unwrap());
+    }
 
     // a frame of another size, or with a NaN, is an error naming it
     let mut bad = frames.clone();
