@@ -144,6 +144,15 @@ fn digital_edof_study_on_a_one_over_f_texture() {
         "cubic worst case must beat the clear lens: {margin}"
     );
     assert!(cubic_worst_ssim > clear_worst_ssim);
+    // Regression guards (scene, noise and filters seeded: the study is
+    // deterministic). Measured: α = 12 waves, worst 21.77 dB / SSIM 0.3642
+    // against the clear lens's 19.48 dB / 0.1280, a margin of +2.28 dB.
+    assert_eq!(alpha, 12.0, "best α");
+    assert!(margin >= 2.0, "margin {margin} dB regressed from +2.28 dB");
+    assert!(
+        cubic_worst_ssim >= 0.33,
+        "SSIM {cubic_worst_ssim} regressed from 0.3642"
+    );
 
     // (3) the lens stopped down until its geometric DOF covers the range
     let (near, far) = (zs[0], zs[8]);
@@ -160,6 +169,7 @@ fn digital_edof_study_on_a_one_over_f_texture() {
         .sqrt();
     let airy = 2.44 * LAMBDA_M * n_bal;
     assert!((stopped_down_f_number(&cam, near, far, airy).unwrap() - n_bal).abs() < 1e-9);
+    let mut stopped = Vec::new();
     for (label, n) in [("coc = 8 px", n_geo), ("Airy-balanced", n_bal)] {
         let rows = stopped_down_quality(&cam, &Pupil::circle(), n, &scene, &zs, mid).unwrap();
         print_rows(&format!("f/{n:.2}"), &rows);
@@ -169,8 +179,44 @@ fn digital_edof_study_on_a_one_over_f_texture() {
             (N0 / n).powi(2),
             cubic_worst - p
         );
-        assert!(p.is_finite());
+        stopped.push((p, s));
     }
+    // What the study reports (measured): the geometric rule stops down to
+    // f/8.205 (5.9 % of the light), worst 22.16 dB / SSIM 0.3405; the
+    // Airy-balanced f/5.187 (14.9 %) does better, 23.01 dB / 0.4572. With
+    // this much light (full well 20 000 e⁻ at f/2) both beat the clear lens
+    // by 2.68 / 3.53 dB and edge out the cubic mask in worst-case PSNR
+    // (cubic − stopped = −0.39 / −1.24 dB); in SSIM the cubic mask beats
+    // the geometric rule (0.3642 vs 0.3405) but not the balanced stop.
+    let [(p_geo, s_geo), (p_bal, s_bal)] = stopped[..] else {
+        unreachable!("two stopped-down lenses")
+    };
+    assert!(n_bal < n_geo, "f/{n_bal} vs f/{n_geo}");
+    assert!(
+        p_bal > p_geo && s_bal > s_geo,
+        "balanced {p_bal}/{s_bal} vs geometric {p_geo}/{s_geo}"
+    );
+    assert!(
+        p_geo > cubic_worst && p_bal > cubic_worst,
+        "{p_geo} {p_bal} vs cubic {cubic_worst}"
+    );
+    assert!(s_bal > cubic_worst_ssim && cubic_worst_ssim > s_geo);
+    // regression guards a little below the measured margins
+    assert!(
+        p_geo - clear_worst >= 2.3,
+        "geometric over clear {}",
+        p_geo - clear_worst
+    );
+    assert!(
+        p_bal - clear_worst >= 3.1,
+        "balanced over clear {}",
+        p_bal - clear_worst
+    );
+    assert!(
+        p_bal - p_geo >= 0.6,
+        "balanced over geometric {}",
+        p_bal - p_geo
+    );
 }
 
 #[test]
@@ -196,6 +242,13 @@ fn cubic_beats_clear_on_a_siemens_star() {
         cubic_worst - clear_worst
     );
     assert!(cubic_worst > clear_worst);
+    // regression guard: measured α = 8 waves, clear worst 8.35 dB, cubic
+    // worst 12.64 dB, a margin of +4.29 dB
+    assert!(
+        cubic_worst - clear_worst >= 3.8,
+        "margin {} dB regressed from +4.29 dB",
+        cubic_worst - clear_worst
+    );
 }
 
 #[test]
@@ -297,12 +350,14 @@ fn fitted_prior_runs_on_the_clear_lens() {
     assert!(clear[4].psnr_db > 25.0);
     assert!(clear[4].psnr_db > clear[0].psnr_db + 5.0);
     // a strong cubic filter leaves too few rings with MTF >= 0.1 to fit: a
-    // documented InvalidInput, never a panic
-    if let Err(e) = restored_quality_with(&cam, &square_cubic_pupil(8.0), &scene, &zs, FOCUS_M, fit)
-    {
-        assert_eq!(e.kind(), ErrorKind::BadInput);
-        println!("fitted prior, cubic α=8: {e}");
-    }
+    // documented InvalidInput, never a panic. The scene and noise are
+    // seeded, so this is the outcome every run (2 usable rings of the 3
+    // needed, measured).
+    let e = restored_quality_with(&cam, &square_cubic_pupil(8.0), &scene, &zs, FOCUS_M, fit)
+        .expect_err("α = 8 leaves too few rings to fit a power law");
+    println!("fitted prior, cubic α=8: {e}");
+    assert_eq!(e.kind(), ErrorKind::BadInput);
+    assert!(e.to_string().contains("fewer than 3 rings"), "{e}");
 }
 
 /// The centred DFT `Σ psf·exp(−i2π(kx·(x − C/2)/C))` of a bank PSF along
