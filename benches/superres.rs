@@ -12,8 +12,11 @@
 //! Timed: `LeastSquares::solve` with Tikhonov, λ = 1e-3 fixed, exactly 30
 //! CG iterations (tolerance 0): `Aᵀy`, the start `(r²/K)·Aᵀy`, 30 iterations
 //! of `(AᵀA + λLᵀL)·p`, and the final data residual.
+//!
+//! Also timed, `estimate_noise_16x256`: the noise estimate of the same 16
+//! frames (not a peer workload).
 
-use aperture::superres::{simulate, Lambda, LeastSquares, TomboDesign};
+use aperture::superres::{estimate_noise, simulate, Lambda, LeastSquares, TomboDesign};
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
 use std::hint::black_box;
 use std::time::Duration;
@@ -42,6 +45,11 @@ fn superres(c: &mut Criterion) {
             assert_eq!(report.iterations, 30);
             black_box(x)
         })
+    });
+    // `estimate_noise` on the same 16 frames of 256² (cross-frame residual
+    // MAD; its accuracy is tested in crates/aperture/tests/superres.rs).
+    g.bench_function("estimate_noise_16x256", |b| {
+        b.iter(|| black_box(estimate_noise(&capture.frames).expect("estimate")))
     });
     g.finish();
 }

@@ -181,9 +181,23 @@ fn measurement_matrix_of_a_point_scan_matches_the_operator() {
         .zip(&ax)
         .fold(0.0f64, |e, (a, b)| e.max((a - b).abs()));
     assert!(err < 1e-12, "{err}");
+    // Hᵀ·y equals the operator's adjoint
+    let y: Vec<f64> = (0..900)
+        .map(|i| ((i * 29) % 31) as f64 / 31.0 - 0.4)
+        .collect();
+    let mut aty = vec![0.0; 900];
+    op.adjoint(&y, &mut aty);
+    let hty = h.t().dot(&ndarray::Array1::from(y));
+    let err = hty
+        .iter()
+        .zip(&aty)
+        .fold(0.0f64, |e, (a, b)| e.max((a - b).abs()));
+    assert!(err < 1e-12, "adjoint: {err}");
     // every column (a point source) carries unit light per frame: Σ_i H_ij = K/r²
-    let col_sum = h.column(17).sum();
-    assert!((col_sum - 9.0 / 9.0).abs() < 1e-12, "{col_sum}");
+    for (j, col) in h.columns().into_iter().enumerate() {
+        let col_sum = col.sum();
+        assert!((col_sum - 9.0 / 9.0).abs() < 1e-12, "column {j}: {col_sum}");
+    }
 }
 
 #[test]
@@ -404,12 +418,19 @@ fn acceptance(name: &str, scene: &Array2<f64>, full: bool) -> Scores {
     }
 }
 
-fn check(s: &Scores, name: &str, uniform_too: bool) {
+/// The requirement is 3 dB over bicubic; `guard_db` is a regression guard
+/// a little below today's gain (the captures are seeded).
+fn check(s: &Scores, name: &str, uniform_too: bool, guard_db: f64) {
     assert!(
         s.tikhonov >= s.bicubic + 3.0,
         "{name}: Tikhonov {} vs bicubic {}",
         s.tikhonov,
         s.bicubic
+    );
+    assert!(
+        s.tikhonov - s.bicubic >= guard_db,
+        "{name}: gain {} dB over bicubic regressed below {guard_db} dB",
+        s.tikhonov - s.bicubic
     );
     // the estimated σ is within 1–2 % of the truth: the same λ to 4 %, the
     // same PSNR to 0.1 dB; never worse than with the old overestimate
@@ -448,8 +469,15 @@ fn acceptance_tombo_4x4_beats_bicubic_by_3_db() {
             )
         })
         .collect();
+    // measured gains (Tikhonov − bicubic): camera 28.02 − 23.42 = +4.60 dB,
+    // brick 31.99 − 22.91 = +9.08 dB, astronaut 27.04 − 21.01 = +6.03 dB
     for (s, name) in &scores {
-        check(s, name, **name == "camera");
+        let guard = match **name {
+            "camera" => 4.3,
+            "brick" => 8.5,
+            _ => 5.7,
+        };
+        check(s, name, **name == "camera", guard);
     }
 }
 
@@ -457,7 +485,8 @@ fn acceptance_tombo_4x4_beats_bicubic_by_3_db() {
 #[test]
 fn acceptance_tombo_full_512_camera() {
     let s = acceptance("camera", &load("camera"), true);
-    check(&s, "camera 512", true);
+    // measured: 29.31 − 25.02 = +4.29 dB
+    check(&s, "camera 512", true, 4.0);
 }
 
 // ---------------------------------------------------------------- other methods
@@ -758,9 +787,13 @@ fn noise_estimate_of_flat_tiny_and_bad_frames() {
 /// array (16 frames of 128², cutoff 1.5 cycles per pixel) on the three
 /// 512² images at 40 and 30 dB. The Haar-diagonal MAD over all blocks was
 /// 1.4–3.9× the true σ here (12× on brick at 256²); the estimate must be
-/// within a factor 1.5, and is asserted within 5 % (measured within 1 %).
+/// within a factor 1.5, and is asserted within 2 %, the accuracy the README
+/// states (measured σ̂/σ: camera 1.0110 / 1.0030, brick 1.0037 / 1.0008,
+/// astronaut 1.0057 / 1.0065 at 40 / 30 dB). Its speed is not asserted here
+/// (a wall clock on a shared machine is not a test): the criterion bench
+/// `superres/estimate_noise_16x256` in `benches/superres.rs` times it.
 #[test]
-fn noise_estimate_on_tombo_captures_is_within_5_percent() {
+fn noise_estimate_on_tombo_captures_is_within_2_percent() {
     use aperture::superres::{estimate_noise, NoiseSource};
     for name in ["camera", "brick", "astronaut"] {
         let scene = load(name);
@@ -771,25 +804,20 @@ fn noise_estimate_on_tombo_captures_is_within_5_percent() {
             };
             let cap = simulate(&design, &scene).unwrap();
             let sigma = cap.noise_sigma;
-            let t0 = std::time::Instant::now();
             let e = estimate_noise(&cap.frames).unwrap();
-            let ms = t0.elapsed().as_secs_f64() * 1e3;
             let old =
                 aperture::superres::reconstruct::all_blocks_haar_mad(&cap.frames).unwrap() / sigma;
             let new = e.sigma / sigma;
             eprintln!(
-                "TOMBO {name:9} {snr} dB (σ = {sigma:.3e}): old (all-block Haar MAD) {old:.3}, new {new:.4} ({}, {} noise dimensions; single frame {:.3}), {ms:.1} ms",
+                "TOMBO {name:9} {snr} dB (σ = {sigma:.3e}): old (all-block Haar MAD) {old:.3}, new {new:.4} ({}, {} noise dimensions; single frame {:.3})",
                 e.source.as_str(),
                 e.noise_dimensions,
                 e.single_frame / sigma
             );
             assert!((1.0 / 1.5..=1.5).contains(&new), "{name} {snr}: {new}");
-            assert!((new - 1.0).abs() <= 0.05, "{name} {snr}: {new}");
+            assert!((new - 1.0).abs() <= 0.02, "{name} {snr}: {new}");
             assert_eq!(e.source, NoiseSource::CrossFrame);
             assert!(old > 1.3, "{name} {snr}: the old estimate was {old}");
-            if !cfg!(debug_assertions) {
-                assert!(ms < 100.0, "{ms} ms");
-            }
         }
     }
 }
