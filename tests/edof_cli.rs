@@ -172,7 +172,9 @@ fn small_study_writes_consistent_files() {
 
 /// The acceptance case on one scene: the optimised cubic
 /// mask's worst-case PSNR beats the clear lens's by at least 1.5 dB.
-fn acceptance(scene: Option<&str>) -> Value {
+/// `guard_db` is a regression guard a little below today's gain (the study
+/// is seeded); the 1.5 dB requirement stays.
+fn acceptance(scene: Option<&str>, guard_db: f64) -> Value {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let design = repo("examples/edof.toml");
@@ -196,12 +198,17 @@ fn acceptance(scene: Option<&str>) -> Value {
         gain >= 1.5,
         "{scene:?}: cubic over clear {gain} dB < 1.5 dB"
     );
+    assert!(
+        gain >= guard_db,
+        "{scene:?}: cubic over clear {gain} dB regressed below {guard_db} dB"
+    );
     sum
 }
 
 #[test]
 fn acceptance_camera() {
-    let sum = acceptance(None);
+    // measured: cubic over clear +4.97 dB (tests/golden/edof_camera.json)
+    let sum = acceptance(None, 4.6);
     assert!(sum["scene"]["source"]
         .as_str()
         .unwrap()
@@ -211,8 +218,9 @@ fn acceptance_camera() {
 
 #[test]
 fn acceptance_brick_and_astronaut() {
-    acceptance(Some("data/images/brick.png"));
-    acceptance(Some("data/images/astronaut.png"));
+    // measured: cubic over clear +6.52 dB (brick), +4.93 dB (astronaut)
+    acceptance(Some("data/images/brick.png"), 6.1);
+    acceptance(Some("data/images/astronaut.png"), 4.6);
 }
 
 fn rejected(extra: &str, cli: &[&str], fragments: &[&str]) {
@@ -285,6 +293,11 @@ fn detector_pixels_are_integrated_and_recorded() {
     let gain = s["gain_db"]["cubic_over_clear"].as_f64().unwrap();
     eprintln!("2 µm box pixels: cubic over clear {gain:.2} dB");
     assert!(gain > 1.5, "cubic over clear {gain} dB with 2 µm pixels");
+    // regression guard: measured +4.88 dB
+    assert!(
+        gain >= 4.5,
+        "cubic over clear {gain} dB regressed from 4.88 dB"
+    );
 }
 
 #[test]

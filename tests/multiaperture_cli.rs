@@ -91,12 +91,16 @@ fn superres(dir: &Path, sim: &Path, extra: &[&str]) -> Value {
 /// aligned bicubic upsampling of one sub-image by ≥ 3 dB with the true
 /// shifts, and with registered shifts stays within `registered_db` (0.5 dB,
 /// see the brick case) of that. σ is estimated from the frames (no
-/// `--sigma`): within 5 % of the simulated σ (cross-frame). With
+/// `--sigma`): within 2 % of the simulated σ (cross-frame), as the README
+/// states. With
 /// `end_to_end`, also the reconstructions with the true σ and with the old
 /// all-block Haar MAD given by `--sigma`: with the estimated σ the PSNR is
 /// within 0.1 dB of the true σ's and no worse than the old estimate's, with
 /// known and with registered shifts.
-fn acceptance(image: &str, end_to_end: bool, registered_db: f64) {
+///
+/// `guard_db` is a regression guard on the gain over bicubic, a little below
+/// today's value (the simulation is seeded): the 3 dB requirement stays.
+fn acceptance(image: &str, end_to_end: bool, registered_db: f64, guard_db: f64) {
     let dir = tempfile::tempdir().unwrap();
     let sim = simulate(dir.path(), image);
     // the simulation's files: 16 frames of 128², shifts on the quarter-pixel grid, truth 512²
@@ -140,7 +144,7 @@ fn acceptance(image: &str, end_to_end: bool, registered_db: f64) {
             e["single_frame"].as_f64().unwrap() / sigma
         );
         assert!(
-            (est / sigma - 1.0).abs() <= 0.05,
+            (est / sigma - 1.0).abs() <= 0.02,
             "{image}: σ̂ {est} vs σ {sigma}"
         );
         assert_eq!(e["used"], "cross_frame", "{image}");
@@ -189,6 +193,11 @@ fn acceptance(image: &str, end_to_end: bool, registered_db: f64) {
     }
     assert!(p >= b + 3.0, "{image}: {p} vs bicubic {b}");
     assert!(
+        p - b >= guard_db,
+        "{image}: gain {} dB over bicubic regressed below {guard_db} dB",
+        p - b
+    );
+    assert!(
         (pr - p).abs() <= registered_db,
         "{image}: registered {pr} vs known {p}"
     );
@@ -205,7 +214,8 @@ fn acceptance(image: &str, end_to_end: bool, registered_db: f64) {
 
 #[test]
 fn superres_acceptance_camera() {
-    acceptance("data/images/camera.png", true, 0.5);
+    // measured: 29.31 dB with known shifts, bicubic 25.02 dB (+4.29 dB)
+    acceptance("data/images/camera.png", true, 0.5, 4.0);
 }
 
 #[test]
@@ -218,8 +228,11 @@ fn superres_acceptance_brick_and_astronaut() {
     // 37.76 dB with known shifts, and the same shift errors now cost 0.72 dB
     // (37.04 dB); registered, it is still better than either reconstruction
     // with the old estimate, which the end-to-end runs assert.
-    acceptance("data/images/brick.png", true, 0.8);
-    acceptance("data/images/astronaut.png", false, 0.5);
+    //
+    // Measured gains over bicubic: brick 37.76 − 26.27 = +11.49 dB,
+    // astronaut 29.56 − 23.72 = +5.84 dB.
+    acceptance("data/images/brick.png", true, 0.8, 11.0);
+    acceptance("data/images/astronaut.png", false, 0.5, 5.5);
 }
 
 #[test]
