@@ -58,10 +58,10 @@ fn fft_mtf_x(psi_rad: f64, n: usize) -> Vec<f64> {
 }
 
 #[test]
-fn in_focus_values_match_the_issue() {
+fn in_focus_values_match_the_quadrature_table() {
     for (u, want) in US.iter().zip(IN_FOCUS) {
         let h = mtf(ALPHA, 0.0, *u);
-        eprintln!("ψ = 0, u = {u}: |H| = {h:.6} (issue {want})");
+        eprintln!("ψ = 0, u = {u}: |H| = {h:.6} (table {want})");
         assert!((h / want - 1.0).abs() < 0.02, "u={u}: {h} vs {want}");
         // and it rounds to the reference's four decimals
         assert!((h - want).abs() < 5e-5, "u={u}: {h} vs {want}");
