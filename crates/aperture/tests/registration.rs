@@ -149,7 +149,8 @@ fn sign_convention_content_moved_by_plus_s() {
     let reference = crop(&scene, r0, c0, 128);
     let moved = crop(&scene, r0 + 2, c0 - 3, 128);
     // (New content enters at the edges, so the frames are not an exact shift
-    // of each other: within 0.03 px, see `integer_shifts_are_exact`.)
+    // of each other: within 0.03 px, see
+    // `integer_shifts_are_exact_for_rolls_and_within_0_03_px_for_cut_frames`.)
     let pc = phase_correlation(&reference, &moved, PhaseCorrelation::default()).unwrap();
     assert!((pc.shift_x_px - 3.0).abs() < 0.03, "{pc:?}");
     assert!((pc.shift_y_px + 2.0).abs() < 0.03, "{pc:?}");
@@ -182,7 +183,7 @@ fn sign_convention_content_moved_by_plus_s() {
 // ------------------------------------------------------------ exactness
 
 #[test]
-fn integer_shifts_are_exact() {
+fn integer_shifts_are_exact_for_rolls_and_within_0_03_px_for_cut_frames() {
     // A circular roll without the window is an exact shift: found to 1e-9,
     // full band and band-limited, with a peak of exactly 1.
     let img = crop(&load("camera"), 128, 64, 128);
