@@ -25,6 +25,28 @@ pub struct Frame {
 }
 
 impl Frame {
+    /// The frame of a chart drawn on `root_px` (width, height) pixels with
+    /// axes `(x0, x1, y0, y1)`: the plot area is the root less the label
+    /// areas (60 px left, 42 px below), the margins (12 px a side) and the
+    /// caption (about 22 px), as `plots::draw` lays them out.
+    pub fn of_chart(
+        root_px: (u32, u32),
+        (x0, x1, y0, y1): (f64, f64, f64, f64),
+        log_x: bool,
+        log_y: bool,
+    ) -> Self {
+        Frame {
+            x: (x0, x1),
+            y: (y0, y1),
+            log_x,
+            log_y,
+            plot_px: (
+                (root_px.0 as f64 - 60.0 - 24.0).max(1.0),
+                (root_px.1 as f64 - 42.0 - 24.0 - 22.0).max(1.0),
+            ),
+        }
+    }
+
     /// `(x, y)` as fractions of the plot area, `(0, 0)` at the lower left;
     /// `None` for a point the chart does not draw.
     fn unit(&self, x: f64, y: f64) -> Option<(f64, f64)> {

@@ -284,19 +284,9 @@ where
     };
     root.fill(&WHITE).map_err(e)?;
     let (x0, x1, y0, y1) = axis_bounds(chart, log_x);
-    // the legend goes to the corner that hides the least of the data; the
-    // plot area is the root less the label areas, margins and caption below
-    let (w_px, h_px) = root.dim_in_pixel();
-    let frame = crate::legend::Frame {
-        x: (x0, x1),
-        y: (y0, y1),
-        log_x,
-        log_y: chart.log_y,
-        plot_px: (
-            (w_px as f64 - 60.0 - 24.0).max(1.0),
-            (h_px as f64 - 42.0 - 24.0 - 22.0).max(1.0),
-        ),
-    };
+    // the legend goes to the corner that hides the least of the data
+    let frame =
+        crate::legend::Frame::of_chart(root.dim_in_pixel(), (x0, x1, y0, y1), log_x, chart.log_y);
     let legend_at = crate::legend::corner(chart, marks, &frame);
     let mut builder = ChartBuilder::on(&root);
     builder
