@@ -28,10 +28,13 @@ done
 profile=$(mktemp -d)
 shot="$dir/screenshot.png"
 log=$(mktemp)
-timeout 120 "$browser" --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
-  --disable-background-networking --disable-component-update --disable-sync \
-  --user-data-dir="$profile" --enable-logging=stderr --v=0 --window-size=1200,2400 \
-  --screenshot="$shot" "file://$(cd "$dir" && pwd)/index.html" 2>"$log" >/dev/null || true
+for attempt in 1 2 3; do  # retried only when Chromium itself crashes (no screenshot)
+  (timeout 120 "$browser" --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
+    --disable-background-networking --disable-component-update --disable-sync \
+    --user-data-dir="$profile" --enable-logging=stderr --v=0 --window-size=1200,2400 \
+    --screenshot="$shot" "file://$(cd "$dir" && pwd)/index.html" 2>"$log" >/dev/null) 2>/dev/null || true
+  [ -s "$shot" ] && break
+done
 if grep -E 'CONSOLE|Uncaught|Failed to load resource|ERR_FILE_NOT_FOUND' "$log" >/dev/null; then
   echo "browser-check: console errors while loading the report:" >&2
   grep -E 'CONSOLE|Uncaught|Failed to load resource|ERR_FILE_NOT_FOUND' "$log" >&2
@@ -63,10 +66,17 @@ for id in $ids; do
   out="$dir/screenshots/$id.png"
   page="$dir/.section-$id.html"
   rm -f "$out"
-  timeout 120 "$browser" --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
-    --disable-background-networking --disable-component-update --disable-sync \
-    --user-data-dir="$profile" --hide-scrollbars --window-size=1200,${SECTION_HEIGHT:-2000} \
-    --screenshot="$out" "file://$(cd "$dir" && pwd)/.section-$id.html" >/dev/null 2>&1 || true
+  # headless Chromium now and then crashes (a segfault seen once in 13 shots on
+  # a loaded machine): up to three tries; a page that really fails to render
+  # fails all three, and the colour check below still judges what was drawn
+  for attempt in 1 2 3; do
+    (timeout 120 "$browser" --headless --no-sandbox --disable-gpu --disable-quic --no-first-run \
+      --disable-background-networking --disable-component-update --disable-sync \
+      --user-data-dir="$profile" --hide-scrollbars --window-size=1200,${SECTION_HEIGHT:-2000} \
+      --screenshot="$out" "file://$(cd "$dir" && pwd)/.section-$id.html" >/dev/null 2>&1) 2>/dev/null || true
+    [ -s "$out" ] && break
+    echo "browser-check: section $id: no screenshot on try $attempt" >&2
+  done
   rm -f "$page"
   if [ ! -s "$out" ]; then
     echo "browser-check: no screenshot of section $id" >&2
