@@ -70,15 +70,7 @@ impl PyDesign {
     }
 
     fn read(path: &Path) -> Result<Self, Failure> {
-        let text = std::fs::read_to_string(path).map_err(|e| IoError::Read {
-            path: path.display().to_string(),
-            reason: e.to_string(),
-        })?;
-        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        let stem = path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "design".into());
+        let (text, base, stem) = aperture_io::design::read_text(path)?;
         Self::parse(text, base, path.display().to_string(), &stem)
     }
 

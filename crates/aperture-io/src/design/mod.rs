@@ -159,6 +159,19 @@ pub const DEFAULT_PADDING: f64 = 2.0;
 /// [`IoError::Read`] when the file cannot be read, [`IoError::Design`] with
 /// every problem found otherwise.
 pub fn load(path: &Path) -> Result<Design, IoError> {
+    let (text, base, stem) = read_text(path)?;
+    parse(&text, &base, &stem).map_err(|problems| IoError::Design {
+        path: path.display().to_string(),
+        problems,
+    })
+}
+
+/// The text of a design file, the folder its `file = …` references are
+/// relative to, and its stem (the default name).
+///
+/// # Errors
+/// [`IoError::Read`] when the file cannot be read.
+pub fn read_text(path: &Path) -> Result<(String, PathBuf, String), IoError> {
     let text = std::fs::read_to_string(path).map_err(|e| IoError::Read {
         path: path.display().to_string(),
         reason: e.to_string(),
@@ -168,10 +181,7 @@ pub fn load(path: &Path) -> Result<Design, IoError> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "design".into());
-    parse(&text, &base, &stem).map_err(|problems| IoError::Design {
-        path: path.display().to_string(),
-        problems,
-    })
+    Ok((text, base, stem))
 }
 
 /// What a parse error adds: where the schema is written down.
