@@ -215,7 +215,7 @@ pub fn report_native(
         }
     }
     compute(py, move || {
-        let spec = if designs_empty(&imaging, &arrays) {
+        let spec = if imaging.is_empty() && arrays.is_empty() {
             aperture_report::ReportSpec::embedded_defaults(max_memory_gb)?
         } else {
             aperture_report::ReportSpec::new(imaging, arrays, max_memory_gb)?
@@ -239,8 +239,4 @@ pub fn report_native(
         aperture_io::atomic::write_bytes(&out_dir.join("index.html"), page.html.as_bytes())?;
         Ok(text)
     })
-}
-
-fn designs_empty<A, B>(a: &[A], b: &[B]) -> bool {
-    a.is_empty() && b.is_empty()
 }
