@@ -71,6 +71,10 @@ pub enum Command {
     ///
     /// Example: aperture validate examples/cubic_f2.toml
     Validate(ValidateArgs),
+    /// Design sweeps: axes over a base design, run locally (threads, shard
+    /// processes) or as a Slurm job array, resumable, merged to one table.
+    #[command(subcommand)]
+    Sweep(crate::cli_sweep::SweepCommand),
 }
 
 /// `aperture dof`.

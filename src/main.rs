@@ -2,6 +2,7 @@
 //! run → outputs. Exit codes: 0 success, 2 bad input or any error.
 
 mod cli;
+mod cli_sweep;
 mod color;
 mod commands;
 mod output;

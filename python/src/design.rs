@@ -37,10 +37,6 @@ pub struct PyDesign {
     pub parsed: Parsed,
 }
 
-fn is_multiaperture(text: &str) -> bool {
-    text.lines().any(|l| l.trim() == "[multiaperture]")
-}
-
 impl PyDesign {
     /// Parses and validates `text`; `label` names it in messages (the path,
     /// or "design text"), `name` is the default design name.
@@ -51,7 +47,7 @@ impl PyDesign {
                 problems,
             })
         };
-        let parsed = if is_multiaperture(&text) {
+        let parsed = if aperture_io::design::any::is_multiaperture(&text) {
             let d = aperture_io::multiaperture::parse(&text, name).map_err(design_error)?;
             Parsed::Multiaperture(Box::new(d))
         } else {
@@ -112,71 +108,15 @@ impl PyDesign {
     }
 }
 
-/// Sets `key` (dotted `section.key`, or a key name found in exactly one
-/// section) to `value` in `table`; `None` removes it.
+/// Sets `key` in `table` by the one rule of [`aperture_io::design::edit`].
 fn set_key(table: &mut toml::Table, key: &str, value: Option<toml::Value>) -> Result<(), Failure> {
-    let path: Vec<String> = if key.contains('.') {
-        key.split('.').map(str::to_string).collect()
-    } else if table.contains_key(key) || matches!(value, Some(toml::Value::Table(_))) {
-        // a top-level key, or a section given as a dict (created when absent)
-        vec![key.to_string()]
-    } else {
-        let owners: Vec<&String> = table
-            .iter()
-            .filter(|(_, v)| v.as_table().is_some_and(|t| t.contains_key(key)))
-            .map(|(s, _)| s)
-            .collect();
-        match owners.as_slice() {
-            [one] => vec![(*one).clone(), key.to_string()],
-            [] => {
-                return Err(invalid(
-                    key,
-                    "a key the design does not set",
-                    "name it with its section, e.g. with_(**{\"optics.f_number\": 2.8}) or with_(sampling={\"pupil_samples\": 512})",
-                ))
-            }
-            many => {
-                return Err(invalid(
-                    key,
-                    format!("a key of several sections ({})", many.iter().map(|s| s.as_str()).collect::<Vec<_>>().join(", ")),
-                    "name it with its section, e.g. \"optics.f_number\"",
-                ))
-            }
-        }
-    };
-    let (last, parents) = path
-        .split_last()
-        .ok_or_else(|| invalid("key", "''", "give a key name"))?;
-    let mut t = table;
-    for p in parents {
-        let entry = t
-            .entry(p.clone())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        t = entry.as_table_mut().ok_or_else(|| {
-            invalid(
-                key,
-                format!("{p} is not a section"),
-                "give section.key with an existing section",
-            )
-        })?;
-    }
-    match value {
-        // a section given as a dict is merged into the existing one
-        Some(toml::Value::Table(new)) if t.get(last).is_some_and(toml::Value::is_table) => {
-            if let Some(toml::Value::Table(old)) = t.get_mut(last) {
-                for (k, v) in new {
-                    old.insert(k, v);
-                }
-            }
-        }
-        Some(v) => {
-            t.insert(last.clone(), v);
-        }
-        None => {
-            t.remove(last);
-        }
-    }
-    Ok(())
+    aperture_io::design::edit::set_key(table, key, value).map_err(|e| {
+        let fix = e.fix.replace(
+            "e.g. optics.f_number or sampling.pupil_samples",
+            "e.g. with_(**{\"optics.f_number\": 2.8}) or with_(sampling={\"pupil_samples\": 512})",
+        );
+        invalid(&e.key, e.problem, &fix)
+    })
 }
 
 #[pymethods]

@@ -173,7 +173,7 @@ fn print_summary(r: &EdofStudy, s: &EdofSummary) -> Result<()> {
     Ok(())
 }
 
-fn progress_bar(quiet: bool) -> indicatif::ProgressBar {
+pub(crate) fn progress_bar(quiet: bool) -> indicatif::ProgressBar {
     let pb = if quiet || !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
         indicatif::ProgressBar::hidden()
     } else {

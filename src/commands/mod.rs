@@ -9,6 +9,7 @@ mod psf;
 mod report;
 mod simulate_options;
 mod superres;
+mod sweep;
 mod through_focus;
 mod validate;
 
@@ -30,6 +31,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Report(a) => report::run(&a, cli.max_memory_gb, cli.quiet),
         Command::Edof(a) => edof::run(&a, cli.quiet),
         Command::Validate(a) => validate::run(&a),
+        Command::Sweep(c) => sweep::run(c, cli.quiet),
         Command::Init(a) => init::run(&a),
         Command::Multiaperture(crate::cli::MultiapertureCommand::Analyze(a)) => {
             multiaperture::analyze(&a)

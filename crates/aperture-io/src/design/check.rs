@@ -60,12 +60,22 @@ impl Ctx<'_> {
             &o.focal_length_mm,
             "missing focal length: add focal_length_mm = 50",
         ) * 1e-3;
-        let f_number = required(
-            self,
-            "f_number",
-            &o.f_number,
-            "missing f-number: add f_number = 2.8",
-        );
+        // N = F/D ≥ 0.5: in air the image-space NA = 1/(2N) cannot exceed 1
+        // (and the scalar model is already optimistic well before that)
+        let f_number = match &o.f_number {
+            Some(v) => self.range(
+                "optics.f_number",
+                v,
+                v.get_ref().is_finite() && *v.get_ref() >= 0.5,
+                "a finite number ≥ 0.5 (NA = 1/(2N) ≤ 1 in air)",
+            ),
+            None => required(
+                self,
+                "f_number",
+                &None,
+                "missing f-number: add f_number = 2.8",
+            ),
+        };
         Optics {
             spectrum,
             focal_length_m,

@@ -9,7 +9,9 @@
 //! `file = "…"` are resolved relative to the design file's folder. The schema
 //! is documented in docs/design-file.md.
 
+pub mod any;
 mod check;
+pub mod edit;
 mod phase;
 
 use crate::arrays::read_npy2;
