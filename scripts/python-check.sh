@@ -24,7 +24,7 @@ echo "strehl = $strehl"
 [ "$strehl" = "1.0" ] || { echo "python-check: expected 1.0" >&2; exit 1; }
 echo "== test oracles"
 # prysm 0.21 imports pkg_resources, which setuptools 81 removed
-"$py" -m pip install -q pytest scikit-image scipy prysm "setuptools<81"
+"$py" -m pip install -q pytest scikit-image scipy prysm "setuptools<81" "dask[distributed]"
 echo "== pytest python/tests"
 set +e
 APERTURE_REQUIRE_PEERS=1 "$py" -m pytest -q python/tests

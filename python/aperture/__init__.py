@@ -17,7 +17,8 @@ Optics: :func:`dof`, :func:`psf`, :func:`mtf`, :func:`through_focus`.
 Restoration: :func:`wiener`, :func:`richardson_lucy`, :func:`tv_deconvolve`,
 :func:`convolve`. Registration and superresolution: :func:`register`,
 :func:`superres`. Studies: :mod:`aperture.multiaperture`,
-:mod:`aperture.edof`, :func:`report`.
+:mod:`aperture.edof`, :func:`report`. Design sweeps (points for Dask or any
+executor, the local runner, the merged table): :mod:`aperture.sweep`.
 """
 
 from __future__ import annotations
@@ -65,6 +66,7 @@ __all__ = [
     "report",
     "multiaperture",
     "edof",
+    "sweep",
     "__version__",
 ]
 
@@ -166,4 +168,4 @@ def report(
     return Result(json.loads(text))
 
 
-from . import edof, multiaperture  # noqa: E402  (submodules use the names above)
+from . import edof, multiaperture, sweep  # noqa: E402  (submodules use the names above)

@@ -29,6 +29,7 @@ pub mod progress;
 pub mod restore;
 pub mod studies;
 pub mod superres;
+pub mod sweep;
 pub mod toml_py;
 
 use pyo3::prelude::*;
@@ -54,5 +55,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(studies::simulate_native, m)?)?;
     m.add_function(wrap_pyfunction!(studies::edof_native, m)?)?;
     m.add_function(wrap_pyfunction!(studies::report_native, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_points_native, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_run_point_native, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_table_native, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_run_native, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_merge_native, m)?)?;
     Ok(())
 }

@@ -144,8 +144,11 @@ fn cell_of(v: &Value) -> Cell {
     }
 }
 
-/// A record read back: its hash and its row.
-fn parse_line(text: &str) -> Result<(String, PointResult), String> {
+/// A record line read back: its hash and its row.
+///
+/// # Errors
+/// The line is not a record (the reason in words).
+pub fn parse_record(text: &str) -> Result<(String, PointResult), String> {
     let v: Value = serde_json::from_str(text).map_err(|e| e.to_string())?;
     let field = |k: &str| v.get(k).ok_or_else(|| format!("no \"{k}\""));
     let pairs = |k: &str| -> Result<Vec<(String, Cell)>, String> {
@@ -204,7 +207,7 @@ pub fn read_records(dir: &Path, hash: &str) -> Result<Vec<PointResult>, SweepErr
             .enumerate()
             .filter(|(_, l)| !l.trim().is_empty())
         {
-            let (h, r) = parse_line(l).map_err(|reason| SweepError::Corrupt {
+            let (h, r) = parse_record(l).map_err(|reason| SweepError::Corrupt {
                 path: f.display().to_string(),
                 line: n + 1,
                 reason,

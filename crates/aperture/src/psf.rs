@@ -302,7 +302,12 @@ pub fn check_system_sampling(system: &System, max_abs_w20: f64) -> Result<()> {
     let s = &system.spectrum;
     for l in &s.wavelengths_m {
         let scale = s.reference_m / l;
-        for w20 in [-max_abs_w20, 0.0, max_abs_w20] {
+        let planes: &[f64] = if max_abs_w20 == 0.0 {
+            &[0.0]
+        } else {
+            &[-max_abs_w20, 0.0, max_abs_w20]
+        };
+        for w20 in planes {
             check_phase_sampling(&pupil, scale, w20 * scale)?;
         }
     }

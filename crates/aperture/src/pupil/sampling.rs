@@ -114,6 +114,10 @@ pub fn phase_diagnostics(
 /// Largest phase step (waves) between horizontally or vertically neighbouring
 /// pupil samples that both transmit, with `scale` and an extra defocus applied.
 pub fn max_phase_step_waves(p: &SampledPupil, scale: f64, extra_w20_waves: f64) -> f64 {
+    if p.phase_waves.is_empty() && extra_w20_waves == 0.0 {
+        // no phase term and no defocus: the phase is 0 everywhere
+        return 0.0;
+    }
     let n = p.n();
     let a = p.amplitude.as_slice().unwrap_or(&[]);
     // total phase of one row, recomputed as the scan moves down
