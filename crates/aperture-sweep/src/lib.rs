@@ -29,6 +29,7 @@ pub mod shard;
 pub mod slurm;
 pub mod spec;
 pub mod store;
+pub mod superres;
 
 pub use error::SweepError;
 pub use spec::{SweepCommand, SweepSpec};

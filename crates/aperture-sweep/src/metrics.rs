@@ -4,14 +4,18 @@
 //! keys in alphabetical order at each level (serde_json's map): a scalar becomes one column named by its dotted path
 //! (`ee80_radius_um`, `gain_db.cubic_over_clear`); an array of objects that
 //! carry a `name` is keyed by that name (`designs.cubic.worst_psnr_db`),
-//! any other array of objects by position (`mtf_at[0].mtf_x`); an array of
-//! at most [`MAX_INLINE`] numbers becomes one column per entry, a longer one
-//! is left out (it is a per-plane or per-distance curve, not a figure of
-//! merit); an array of strings (warnings) is joined with `"; "`. The
+//! any other array of at most [`MAX_INLINE`] objects or numbers by position
+//! (`mtf_at[0].mtf_x`, `range_m[1]`); a longer unnamed array is left out (a
+//! per-plane curve or per-frame detail, not a figure of merit); an array of strings (warnings) is joined with `"; "`. The
 //! top-level `design` object (the echo of the design itself) is left out:
-//! the axis columns already say what varies.
+//! the axis columns already say what varies. A top-level field named like
+//! one of the table's own columns (`index`, `seed`, `error`, `seconds`) is
+//! prefixed `summary.` (`summary.seconds`: the workflow's own timing).
 
 use serde_json::Value;
+
+/// The table's own columns, which no metric may be named.
+pub const RESERVED: [&str; 4] = ["index", "seed", "error", "seconds"];
 
 /// The longest numeric array kept, one column per entry.
 pub const MAX_INLINE: usize = 4;
@@ -103,7 +107,11 @@ pub fn flatten(summary: &Value) -> Vec<(String, Cell)> {
             if k == "design" && v.is_object() {
                 continue;
             }
-            walk(k, v, &mut out);
+            if RESERVED.contains(&k.as_str()) {
+                walk(&format!("summary.{k}"), v, &mut out);
+            } else {
+                walk(k, v, &mut out);
+            }
         }
     } else {
         walk("value", summary, &mut out);
@@ -129,6 +137,9 @@ fn walk(path: &str, v: &Value, out: &mut Vec<(String, Cell)>) {
                 .collect();
             let unique = named.iter().all(Option::is_some)
                 && (1..named.len()).all(|i| !named[..i].contains(&named[i]));
+            if !unique && a.len() > MAX_INLINE {
+                return;
+            }
             for (i, x) in a.iter().enumerate() {
                 let key = match named[i] {
                     Some(n) if unique => format!("{path}.{n}"),
@@ -172,9 +183,11 @@ mod tests {
             "gain": {"a": 1.5},
             "designs": [{"name": "clear", "psnr": 20.0}, {"name": "cubic", "psnr": 25.0}],
             "mtf_at": [{"f": 10.0}, {"f": 20.0}],
+            "frames": [{"dx": 1.0}, {"dx": 1.0}, {"dx": 1.0}, {"dx": 1.0}, {"dx": 1.0}],
             "range_m": [1.0, 2.0],
             "strehl_curve": [1.0, 2.0, 3.0, 4.0, 5.0],
-            "warnings": ["a, b", "c"]
+            "warnings": ["a, b", "c"],
+            "seconds": 2.0
         });
         let cols = flatten(&s);
         let names: Vec<&str> = cols.iter().map(|(k, _)| k.as_str()).collect();
@@ -191,13 +204,14 @@ mod tests {
                 "ok",
                 "range_m[0]",
                 "range_m[1]",
+                "summary.seconds",
                 "strehl",
                 "warnings"
             ]
         );
         assert_eq!(cols[4].1, Cell::Int(512));
         assert_eq!(cols[0].1, Cell::Empty);
-        assert_eq!(cols[11].1.csv(), "\"a, b; c\"");
+        assert_eq!(cols[12].1.csv(), "\"a, b; c\"");
         assert_eq!(Cell::Float(0.1).csv(), "0.1");
         assert_eq!(Cell::Float(f64::INFINITY).csv(), "inf");
     }

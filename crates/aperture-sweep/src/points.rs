@@ -267,7 +267,7 @@ pub fn validate_all(spec: &SweepSpec) -> Result<Vec<Point>, SweepError> {
         .par_iter()
         .filter_map(|p| {
             let d = design(spec, &base, p);
-            let d = d.and_then(|d| needs(spec.command, &d));
+            let d = d.and_then(|d| needs(&spec.command, &d));
             d.err().map(|e| (p.index, format!("{}: {e}", describe(p))))
         })
         .collect();
@@ -288,9 +288,13 @@ pub fn validate_all(spec: &SweepSpec) -> Result<Vec<Point>, SweepError> {
 }
 
 /// Whether `command` can run on design `d`.
-fn needs(command: SweepCommand, d: &AnyDesign) -> Result<(), String> {
+fn needs(command: &SweepCommand, d: &AnyDesign) -> Result<(), String> {
     match (command, d) {
-        (SweepCommand::Validate, _) => Ok(()),
+        (SweepCommand::Validate, _)
+        | (SweepCommand::Superres(_), AnyDesign::Multiaperture(_)) => Ok(()),
+        (SweepCommand::Superres(_), AnyDesign::Imaging(_)) => Err(
+            "design: the command superres needs a multiaperture design (a [multiaperture] section)".into(),
+        ),
         (_, AnyDesign::Imaging(_)) => Ok(()),
         (c, AnyDesign::Multiaperture(_)) => Err(format!(
             "design: the command {} needs an imaging design ([optics] and [pupil]), not a multiaperture one",

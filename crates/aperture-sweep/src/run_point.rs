@@ -47,7 +47,7 @@ pub fn run_point(
         total: crate::points::count(spec),
         shown: vec![format!("  {}: {e}", crate::points::describe(p))],
     })?;
-    let (metrics, error) = match summary(spec, d) {
+    let (metrics, error) = match summary(spec, d, p.seed) {
         Ok(v) => (flatten(&v), None),
         Err(e) => (Vec::new(), Some(e.to_string())),
     };
@@ -72,10 +72,23 @@ fn json(v: &impl serde::Serialize) -> Result<serde_json::Value, SweepError> {
 }
 
 /// The command's summary at one design.
-fn summary(spec: &SweepSpec, d: AnyDesign) -> Result<serde_json::Value, SweepError> {
-    if spec.command == SweepCommand::Validate {
-        return Ok(serde_json::json!({ "kind": d.kind() }));
+fn summary(spec: &SweepSpec, d: AnyDesign, seed: u64) -> Result<serde_json::Value, SweepError> {
+    match (&spec.command, d) {
+        (SweepCommand::Validate, d) => Ok(serde_json::json!({ "kind": d.kind() })),
+        (SweepCommand::Superres(o), AnyDesign::Multiaperture(m)) => {
+            crate::superres::summary(o, &m, seed)
+        }
+        (SweepCommand::Superres(_), AnyDesign::Imaging(_)) => Err(SweepError::spec(
+            &spec.label,
+            "command",
+            "superres",
+            "superres needs a multiaperture design (a [multiaperture] section)",
+        )),
+        (_, d) => imaging_summary(spec, d),
     }
+}
+
+fn imaging_summary(spec: &SweepSpec, d: AnyDesign) -> Result<serde_json::Value, SweepError> {
     let AnyDesign::Imaging(design) = d else {
         return Err(SweepError::spec(
             &spec.label,
@@ -85,8 +98,10 @@ fn summary(spec: &SweepSpec, d: AnyDesign) -> Result<serde_json::Value, SweepErr
         ));
     };
     let design = *design;
-    match spec.command {
-        SweepCommand::Validate => Ok(serde_json::json!({ "kind": "imaging" })),
+    match &spec.command {
+        SweepCommand::Validate | SweepCommand::Superres(_) => {
+            Ok(serde_json::json!({ "kind": "imaging" }))
+        }
         SweepCommand::Psf => {
             let r = aperture_workflows::psf::psf(&PsfSpec {
                 design,

@@ -29,7 +29,7 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 /// The workflow run at every point.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum SweepCommand {
     /// Only build and validate each point's design (no metrics): checks a
     /// design space, and measures the sweep's own overhead.
@@ -41,6 +41,24 @@ pub enum SweepCommand {
     ThroughFocus(Planes),
     /// `aperture edof`: the EDOF study of the design's `[edof]` section.
     Edof,
+    /// A multiaperture design's capture of a scene (the embedded camera
+    /// image, or `[options] scene`), noise seeded by the point, then
+    /// `aperture superres` with its scores against the truth.
+    Superres(SuperresOptions),
+}
+
+/// The superresolution options of a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SuperresOptions {
+    /// The reconstruction.
+    pub method: aperture_workflows::superres::Method,
+    /// Register the frames (`true`, phase correlation) or use the
+    /// simulated shifts (`false`).
+    pub register: bool,
+    /// A scene image instead of the embedded camera image.
+    pub scene: Option<PathBuf>,
+    /// Side of the centre crop of the scene, pixels (default 256).
+    pub scene_size: usize,
 }
 
 impl SweepCommand {
@@ -51,6 +69,7 @@ impl SweepCommand {
             SweepCommand::Psf => "psf",
             SweepCommand::ThroughFocus(_) => "through-focus",
             SweepCommand::Edof => "edof",
+            SweepCommand::Superres(_) => "superres",
         }
     }
 }
@@ -169,6 +188,10 @@ struct OptionsFile {
     w20_waves: Option<PlanesFile>,
     dz_um: Option<PlanesFile>,
     max_memory_gb: Option<f64>,
+    method: Option<String>,
+    register: Option<bool>,
+    scene: Option<String>,
+    scene_size: Option<usize>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -226,7 +249,7 @@ impl SweepSpec {
         })?;
         let base_path = dir.join(&file.base);
         let (base_text, base_dir, base_name) = aperture_io::design::read_text(&base_path)?;
-        let command = parse_command(label, &file)?;
+        let command = parse_command(label, &file, dir)?;
         let axes = file
             .axis
             .iter()
@@ -279,7 +302,7 @@ impl SweepSpec {
     }
 }
 
-fn parse_command(label: &str, file: &SpecFile) -> Result<SweepCommand, SweepError> {
+fn parse_command(label: &str, file: &SpecFile, dir: &Path) -> Result<SweepCommand, SweepError> {
     let o = &file.options;
     let planes = |r: &PlanesFile, key: &str| -> Result<Range, SweepError> {
         if !(r.start.is_finite() && r.stop.is_finite() && (1..=10_000).contains(&r.count)) {
@@ -303,6 +326,7 @@ fn parse_command(label: &str, file: &SpecFile) -> Result<SweepCommand, SweepErro
         "validate" => SweepCommand::Validate,
         "psf" => SweepCommand::Psf,
         "edof" => SweepCommand::Edof,
+        "superres" => SweepCommand::Superres(superres_options(label, o, dir)?),
         "through-focus" => SweepCommand::ThroughFocus(match (&o.w20_waves, &o.dz_um) {
             (Some(r), None) => Planes::W20Waves(planes(r, "w20_waves")?),
             (None, Some(r)) => Planes::ImageShiftUm(planes(r, "dz_um")?),
@@ -339,7 +363,52 @@ fn parse_command(label: &str, file: &SpecFile) -> Result<SweepCommand, SweepErro
             "remove them, or set command = \"through-focus\"",
         ));
     }
+    let superres_keys =
+        o.method.is_some() || o.register.is_some() || o.scene.is_some() || o.scene_size.is_some();
+    if superres_keys && !matches!(command, SweepCommand::Superres(_)) {
+        return Err(SweepError::spec(
+            label,
+            "options",
+            "method/register/scene/scene_size with a command other than superres",
+            "remove them, or set command = \"superres\"",
+        ));
+    }
     Ok(command)
+}
+
+fn superres_options(
+    label: &str,
+    o: &OptionsFile,
+    dir: &Path,
+) -> Result<SuperresOptions, SweepError> {
+    use aperture_workflows::superres::Method;
+    let method = match &o.method {
+        None => Method::Tikhonov,
+        Some(m) => Method::from_name(m).ok_or_else(|| {
+            let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+            SweepError::spec(
+                label,
+                "options.method",
+                format!("\"{m}\""),
+                format!("use one of {}", names.join(", ")),
+            )
+        })?,
+    };
+    let scene_size = o.scene_size.unwrap_or(256);
+    if !(16..=4096).contains(&scene_size) {
+        return Err(SweepError::spec(
+            label,
+            "options.scene_size",
+            scene_size.to_string(),
+            "give 16 to 4096 pixels",
+        ));
+    }
+    Ok(SuperresOptions {
+        method,
+        register: o.register.unwrap_or(true),
+        scene: o.scene.as_ref().map(|s| dir.join(s)),
+        scene_size,
+    })
 }
 
 fn number(v: &toml::Value) -> Option<f64> {

@@ -202,3 +202,60 @@ fn another_sweeps_folder_is_refused() {
     assert!(matches!(e, SweepError::Foreign { .. }), "{e}");
     assert!(e.to_string().contains("belongs to another sweep"), "{e}");
 }
+
+#[test]
+fn through_focus_and_superres_points_report_their_figures() {
+    let s = spec("command = \"through-focus\"\n[options]\nw20_waves = { start = -1, stop = 1, count = 3 }\n[[axis]]\nkey = \"sampling.pupil_samples\"\nvalues = [64]\n").unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    run(&s, dir.path(), Shard::ALL, 1, &Silent).unwrap();
+    let t = merge(dir.path()).unwrap();
+    let col = |name: &str| {
+        t.header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("{name}: {:?}", t.header))
+    };
+    assert_eq!(
+        t.rows[0][col("best_focus_w20_waves")],
+        aperture_sweep::metrics::Cell::Float(0.0)
+    );
+    assert_eq!(
+        t.rows[0][col("planes")],
+        aperture_sweep::metrics::Cell::Int(3)
+    );
+
+    let ma = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let text = "base = \"tombo.toml\"\ncommand = \"superres\"\n[options]\nscene_size = 256\n[[axis]]\nkey = \"multiaperture.snr_db\"\nvalues = [20, 40]\n";
+    let s = SweepSpec::parse(text, &ma, "sr.toml").unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    run(&s, dir.path(), Shard::ALL, 2, &Silent).unwrap();
+    let t = merge(dir.path()).unwrap();
+    let col = |name: &str| {
+        t.header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("{name}: {:?}", t.header))
+    };
+    let f = |r: usize, c: &str| match &t.rows[r][col(c)] {
+        aperture_sweep::metrics::Cell::Float(x) => *x,
+        other => panic!("{c}: {other:?}"),
+    };
+    // 20 dB more SNR: a tenth of the noise, a better reconstruction, and
+    // the estimated noise σ follows (within the estimator's few per cent)
+    assert!(
+        f(1, "psnr_db") > f(0, "psnr_db") + 1.0,
+        "{} vs {}",
+        f(1, "psnr_db"),
+        f(0, "psnr_db")
+    );
+    assert!(f(1, "gain_over_bicubic_db") > 0.0);
+    let ratio = f(0, "noise_sigma") / f(1, "noise_sigma");
+    assert!((ratio - 10.0).abs() < 1.5, "σ(20 dB)/σ(40 dB) = {ratio}");
+    // an imaging base is refused before anything runs
+    let bad = spec("command = \"superres\"\n[[axis]]\nkey = \"optics.f_number\"\nvalues = [2.0]\n")
+        .unwrap();
+    assert!(validate_all(&bad)
+        .unwrap_err()
+        .to_string()
+        .contains("needs a multiaperture design"));
+}

@@ -53,6 +53,21 @@ pub enum Method {
 }
 
 impl Method {
+    /// Every method, in the order of the command line's list.
+    pub const ALL: [Method; 6] = [
+        Method::Tikhonov,
+        Method::Tv,
+        Method::ShiftAdd,
+        Method::Median,
+        Method::Interpolate,
+        Method::Bicubic,
+    ];
+
+    /// The method spelt `name` ([`Method::name`]), if any.
+    pub fn from_name(name: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == name)
+    }
+
     /// The name as the command line spells it (`shift-add`, …).
     pub fn name(self) -> &'static str {
         match self {
