@@ -82,20 +82,17 @@ pub fn register(
 }
 
 fn method(name: &str) -> Result<Method, Failure> {
-    Ok(match name {
-        "tikhonov" => Method::Tikhonov,
-        "tv" => Method::Tv,
-        "shift-add" | "shift_add" => Method::ShiftAdd,
-        "median" => Method::Median,
-        "interpolate" => Method::Interpolate,
-        "bicubic" => Method::Bicubic,
-        other => {
-            return Err(invalid(
-                "method",
-                format!("'{other}'"),
-                "use 'tikhonov', 'tv', 'shift-add', 'median', 'interpolate' or 'bicubic'",
-            ))
-        }
+    // Python spellings may use an underscore (`shift_add`)
+    Method::from_name(&name.replace('_', "-")).ok_or_else(|| {
+        let names: Vec<String> = Method::ALL
+            .iter()
+            .map(|m| format!("'{}'", m.name()))
+            .collect();
+        invalid(
+            "method",
+            format!("'{name}'"),
+            &format!("use one of {}", names.join(", ")),
+        )
     })
 }
 
