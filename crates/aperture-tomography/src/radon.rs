@@ -1,0 +1,243 @@
+//! The parallel-beam Radon transform `R` of scikit-image's `radon(…,
+//! circle=True)` and its exact adjoint `Rᵀ`.
+//!
+//! ## Forward
+//! For the angle `θ` (`c = cos θ`, `s = sin θ`), an `N×N` image `f` and
+//! the centre `m = N/2` (integer division), the projection at detector
+//! `d` (offset `t = d − m`) is the sum over the rows `r` (offset
+//! `u = r − m`) of the image rotated by `θ` about `m`:
+//!
+//! `p_θ(d) = Σ_r f̃(row = m − s·t + c·u, col = m + c·t + s·u)`,
+//!
+//! where `f̃` is the bilinear interpolant of `f`, zero outside the array
+//! (each of the four neighbours outside the array counts as 0). This is
+//! scikit-image's `warp` of the image by the rotation matrix followed by a
+//! sum over axis 0 (Kak & Slaney ch. 3, eq. 2 sampled on the rotated grid).
+//!
+//! ## Adjoint
+//! `R` is a sparse matrix with at most four entries (the bilinear weights)
+//! per sample of the rotated grid; `Rᵀ` scatters each projection value back
+//! into the same four pixels with the same weights, so `⟨R f, g⟩ = ⟨f, Rᵀ g⟩`
+//! holds to rounding (the dot-product test below checks it to 1e-12
+//! relative). Angles run in parallel (rayon); the adjoint sums a fixed
+//! number of partial images in a fixed order, so results do not depend on
+//! the thread count.
+
+use crate::geometry::{central_square, check_sinogram, Angles};
+use aperture::Result;
+use ndarray::{Array2, ArrayView2};
+use rayon::prelude::*;
+
+/// Partial images summed by the adjoint (fixed, for reproducible sums).
+const ADJOINT_CHUNKS: usize = 8;
+
+/// The range of `j` (clipped to `0..n`) for which `a + b·j` lies in
+/// `(−1, n)`, widened by one sample on each side (the taps check bounds).
+fn clip_range(a: f64, b: f64, n: usize) -> (usize, usize) {
+    let nf = n as f64;
+    if b.abs() < 1e-12 {
+        return if a > -1.0 && a < nf { (0, n) } else { (0, 0) };
+    }
+    let (x0, x1) = ((-1.0 - a) / b, (nf - a) / b);
+    let (lo, hi) = if x0 < x1 { (x0, x1) } else { (x1, x0) };
+    let lo = lo.floor().max(0.0) as usize;
+    let hi = (hi.ceil() + 1.0).clamp(0.0, nf) as usize;
+    (lo.min(n), hi)
+}
+
+/// Calls `tap(detector, pixel, weight)` for every bilinear tap of every
+/// sample of the rotated grid of one angle on an `n×n` image.
+#[inline(always)]
+fn for_each_tap(n: usize, (c, s): (f64, f64), mut tap: impl FnMut(usize, usize, f64)) {
+    let m = (n / 2) as f64;
+    let last = n as isize - 1;
+    for r in 0..n {
+        let u = r as f64 - m;
+        // row_in = a_r − s·d, col_in = a_c + c·d for detector d
+        let a_r = m + s * m + c * u;
+        let a_c = m - c * m + s * u;
+        let (lo_r, hi_r) = clip_range(a_r, -s, n);
+        let (lo_c, hi_c) = clip_range(a_c, c, n);
+        for d in lo_r.max(lo_c)..hi_r.min(hi_c) {
+            let row = a_r - s * d as f64;
+            let col = a_c + c * d as f64;
+            let (r0, c0) = (row.floor(), col.floor());
+            let (fr, fc) = (row - r0, col - c0);
+            let (r0, c0) = (r0 as isize, c0 as isize);
+            let w = [
+                (1.0 - fr) * (1.0 - fc),
+                (1.0 - fr) * fc,
+                fr * (1.0 - fc),
+                fr * fc,
+            ];
+            if r0 >= 0 && c0 >= 0 && r0 < last && c0 < last {
+                let p = r0 as usize * n + c0 as usize;
+                tap(d, p, w[0]);
+                tap(d, p + 1, w[1]);
+                tap(d, p + n, w[2]);
+                tap(d, p + n + 1, w[3]);
+            } else {
+                for (k, (dr, dc)) in [(0, 0), (0, 1), (1, 0), (1, 1)].into_iter().enumerate() {
+                    let (ri, ci) = (r0 + dr, c0 + dc);
+                    if ri >= 0 && ci >= 0 && ri <= last && ci <= last {
+                        tap(d, ri as usize * n + ci as usize, w[k]);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The Radon transform of one `n×n` row-major image for all angles, as
+/// projections in angle-major order (`out[a·n + d]`).
+pub fn project(image: &[f64], n: usize, cos_sin: &[(f64, f64)]) -> Vec<f64> {
+    assert_eq!(image.len(), n * n, "image length");
+    let mut out = vec![0.0; n * cos_sin.len()];
+    out.par_chunks_mut(n)
+        .zip(cos_sin.par_iter())
+        .for_each(|(p, &cs)| for_each_tap(n, cs, |d, k, w| p[d] += w * image[k]));
+    out
+}
+
+/// The adjoint of [`project`]: projections in angle-major order back to an
+/// `n×n` row-major image.
+pub fn backproject(projections: &[f64], n: usize, cos_sin: &[(f64, f64)]) -> Vec<f64> {
+    assert_eq!(projections.len(), n * cos_sin.len(), "projections length");
+    let per = cos_sin.len().div_ceil(ADJOINT_CHUNKS).max(1);
+    let parts: Vec<Vec<f64>> = cos_sin
+        .par_chunks(per)
+        .enumerate()
+        .map(|(k, chunk)| {
+            let mut img = vec![0.0; n * n];
+            for (i, &cs) in chunk.iter().enumerate() {
+                let p = &projections[(k * per + i) * n..(k * per + i + 1) * n];
+                for_each_tap(n, cs, |d, q, w| img[q] += w * p[d]);
+            }
+            img
+        })
+        .collect();
+    let mut out = vec![0.0; n * n];
+    for part in parts {
+        out.iter_mut().zip(part).for_each(|(o, v)| *o += v);
+    }
+    out
+}
+
+/// The sinogram `(detectors, angles)` of `image` (scikit-image's
+/// `radon(image, theta, circle=True)`; a non-square image is cropped to
+/// its central square).
+///
+/// # Errors
+/// [`aperture::Error::InvalidInput`] for an empty, too large or non-finite
+/// image.
+pub fn forward(image: &Array2<f64>, angles: &Angles) -> Result<Array2<f64>> {
+    let sq = central_square("image", image)?;
+    let n = sq.nrows();
+    let flat: Vec<f64> = sq.iter().copied().collect();
+    let proj = project(&flat, n, &angles.cos_sin());
+    Ok(to_sinogram(&proj, n, angles.len()))
+}
+
+/// The adjoint `Rᵀ` of [`forward`] (unfiltered backprojection without any
+/// scale factor): an `N×N` image for an `(N, angles)` sinogram.
+///
+/// # Errors
+/// [`aperture::Error::InvalidInput`] when the sinogram's width does not
+/// match the angles, or for non-finite values.
+pub fn adjoint(sinogram: &Array2<f64>, angles: &Angles) -> Result<Array2<f64>> {
+    check_sinogram(sinogram, angles)?;
+    let n = sinogram.nrows();
+    let img = backproject(&from_sinogram(sinogram.view()), n, &angles.cos_sin());
+    Ok(Array2::from_shape_vec((n, n), img).expect("n×n image"))
+}
+
+/// Angle-major projections (`p[a·n + d]`) as a `(detectors, angles)` sinogram.
+pub fn to_sinogram(projections: &[f64], n: usize, angles: usize) -> Array2<f64> {
+    Array2::from_shape_fn((n, angles), |(d, a)| projections[a * n + d])
+}
+
+/// A `(detectors, angles)` sinogram as angle-major projections.
+pub fn from_sinogram(sinogram: ArrayView2<f64>) -> Vec<f64> {
+    sinogram.t().iter().copied().collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pseudo_random(len: usize, seed: u64) -> Vec<f64> {
+        let mut x = seed;
+        (0..len)
+            .map(|_| {
+                x = x
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                ((x >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+            })
+            .collect()
+    }
+
+    #[test]
+    fn adjoint_passes_the_dot_product_test() {
+        for (n, k) in [(17, 13), (32, 40), (33, 7)] {
+            let angles =
+                Angles::list(pseudo_random(k, 3).iter().map(|v| v * 400.0).collect()).unwrap();
+            let cs = angles.cos_sin();
+            let f = pseudo_random(n * n, 1);
+            let g = pseudo_random(n * k, 2);
+            let rf = project(&f, n, &cs);
+            let rtg = backproject(&g, n, &cs);
+            let lhs: f64 = rf.iter().zip(&g).map(|(a, b)| a * b).sum();
+            let rhs: f64 = f.iter().zip(&rtg).map(|(a, b)| a * b).sum();
+            let scale = rf.iter().map(|v| v * v).sum::<f64>().sqrt()
+                * g.iter().map(|v| v * v).sum::<f64>().sqrt();
+            assert!((lhs - rhs).abs() <= 1e-12 * scale, "n={n}: {lhs} vs {rhs}");
+        }
+    }
+
+    #[test]
+    fn zero_angle_is_the_column_sum_and_ninety_the_reversed_row_sum() {
+        let n = 9;
+        let f = Array2::from_shape_fn((n, n), |(i, j)| {
+            if (2..7).contains(&i) && (2..7).contains(&j) {
+                (i + 2 * j) as f64
+            } else {
+                0.0
+            }
+        });
+        let angles = Angles::list(vec![0.0, 90.0]).unwrap();
+        let s = forward(&f, &angles).unwrap();
+        for d in 0..n {
+            let col: f64 = (0..n).map(|i| f[[i, d]]).sum();
+            assert!((s[[d, 0]] - col).abs() < 1e-12, "θ=0, d={d}");
+            // θ = 90°: row_in = m − t, so detector d sees image row n−1−d (m = 4)
+            let row: f64 = (0..n).map(|j| f[[n - 1 - d, j]]).sum();
+            assert!((s[[d, 1]] - row).abs() < 1e-9, "θ=90, d={d}");
+        }
+    }
+
+    #[test]
+    fn projections_conserve_the_mass_of_a_centred_object() {
+        // odd side: every row is seen at 90° (for an even side the rotation
+        // about pixel N/2 maps row 0 beyond the last detector)
+        let n = 41;
+        let f = Array2::from_shape_fn((n, n), |(i, j)| {
+            let r2 = (i as f64 - 20.0).powi(2) + (j as f64 - 20.0).powi(2);
+            (-r2 / 30.0).exp()
+        });
+        let mass = f.sum();
+        let angles = Angles::grid(0.0, 180.0, 12).unwrap();
+        let s = forward(&f, &angles).unwrap();
+        // bilinear interpolation on a rotated grid conserves the mass of a
+        // smooth object only to its sampling error (up to 1.5·10⁻⁴ for this σ ≈ 3.9 px
+        // Gaussian, at 45°); axis-aligned angles conserve it exactly
+        for a in 0..12 {
+            let total: f64 = s.column(a).sum();
+            let tol = if a % 6 == 0 { 1e-12 } else { 3e-4 };
+            assert!(
+                (total - mass).abs() < tol * mass,
+                "angle {a}: {total} vs {mass}"
+            );
+        }
+    }
+}
