@@ -161,37 +161,75 @@ fn filter_projections(proj: &[f64], n: usize, angles: usize, filter: Filter) -> 
     out
 }
 
+/// Rows of the output backprojected together (the filtered projections
+/// are read once per block rather than once per row).
+const ROW_BLOCK: usize = 8;
+
+/// Linear interpolation of `col` at `u` on the grid `0…D−1`, zero outside
+/// (numpy's `interp(…, left=0, right=0)`).
+#[inline(always)]
+fn interp_checked(col: &[f64], u: f64) -> f64 {
+    let last = (col.len() - 1) as f64;
+    if (0.0..last).contains(&u) {
+        let k = u as usize;
+        col[k] + (u - k as f64) * (col[k + 1] - col[k])
+    } else if u == last {
+        col[col.len() - 1]
+    } else {
+        0.0
+    }
+}
+
 /// Backprojects angle-major filtered projections of `D` samples onto an
 /// `n×n` image with linear interpolation, inside the disc only (no scale).
 fn backproject_linear(filtered: &[f64], d: usize, n: usize, cos_sin: &[(f64, f64)]) -> Vec<f64> {
     let centre = (n / 2) as i64;
     let r2 = centre * centre;
     let t0 = (d / 2) as f64;
-    let last = (d - 1) as f64;
+    // a pixel of the disc has |t| ≤ n/2, so u = t + D/2 stays inside
+    // [0, D − 1) whenever n/2 < D − 1 − D/2 (every n ≥ 8): no range checks
+    let unchecked = (centre as f64) < (d - 1 - d / 2) as f64 && centre as f64 <= t0;
     let mut out = vec![0.0; n * n];
-    out.par_chunks_mut(n).enumerate().for_each(|(i, row)| {
-        let x = i as i64 - centre;
-        if x * x > r2 {
-            return;
-        }
-        let half = ((r2 - x * x) as f64).sqrt().floor() as i64;
-        let (j_lo, j_hi) = ((centre - half) as usize, (centre + half) as usize);
-        for (a, &(c, s)) in cos_sin.iter().enumerate() {
-            let col = &filtered[a * d..(a + 1) * d];
-            // u = t + D/2 = (j − n/2)·c − x·s + D/2, linear in j
-            let base = -(centre as f64) * c - x as f64 * s + t0;
-            for (j, v) in row.iter_mut().enumerate().take(j_hi + 1).skip(j_lo) {
-                let u = base + j as f64 * c;
-                if (0.0..last).contains(&u) {
-                    let k = u as usize;
-                    let f = u - k as f64;
-                    *v += col[k] + f * (col[k + 1] - col[k]);
-                } else if u == last {
-                    *v += col[d - 1];
+    out.par_chunks_mut(n * ROW_BLOCK)
+        .enumerate()
+        .for_each(|(block, rows)| {
+            // the disc's columns j_lo..=j_hi of every row of the block
+            let spans: Vec<(usize, usize)> = (0..rows.len() / n)
+                .map(|r| {
+                    let x = (block * ROW_BLOCK + r) as i64 - centre;
+                    let half = ((r2 - x * x).max(0) as f64).sqrt().floor() as i64;
+                    (
+                        (centre - half) as usize,
+                        ((centre + half) as usize).min(n - 1),
+                    )
+                })
+                .collect();
+            for (a, &(c, s)) in cos_sin.iter().enumerate() {
+                let col = &filtered[a * d..(a + 1) * d];
+                for (r, row) in rows.chunks_mut(n).enumerate() {
+                    let x = (block * ROW_BLOCK + r) as i64 - centre;
+                    if x * x > r2 {
+                        continue;
+                    }
+                    let (j_lo, j_hi) = spans[r];
+                    // u = t + D/2 = (j − n/2)·c − x·s + D/2, linear in j
+                    let base = -(centre as f64) * c - x as f64 * s + t0;
+                    let row = &mut row[j_lo..=j_hi];
+                    if unchecked {
+                        for (jj, v) in row.iter_mut().enumerate() {
+                            let u = base + (j_lo + jj) as f64 * c;
+                            let k = u as usize;
+                            let (lo, hi) = (col[k], col[k + 1]);
+                            *v += lo + (u - k as f64) * (hi - lo);
+                        }
+                    } else {
+                        for (jj, v) in row.iter_mut().enumerate() {
+                            *v += interp_checked(col, base + (j_lo + jj) as f64 * c);
+                        }
+                    }
                 }
             }
-        }
-    });
+        });
     out
 }
 

@@ -45,44 +45,118 @@ fn clip_range(a: f64, b: f64, n: usize) -> (usize, usize) {
     (lo.min(n), hi)
 }
 
-/// Calls `tap(detector, pixel, weight)` for every bilinear tap of every
-/// sample of the rotated grid of one angle on an `n×n` image.
-#[inline(always)]
-fn for_each_tap(n: usize, (c, s): (f64, f64), mut tap: impl FnMut(usize, usize, f64)) {
-    let m = (n / 2) as f64;
-    let last = n as isize - 1;
-    for r in 0..n {
-        let u = r as f64 - m;
-        // row_in = a_r − s·d, col_in = a_c + c·d for detector d
-        let a_r = m + s * m + c * u;
-        let a_c = m - c * m + s * u;
-        let (lo_r, hi_r) = clip_range(a_r, -s, n);
-        let (lo_c, hi_c) = clip_range(a_c, c, n);
-        for d in lo_r.max(lo_c)..hi_r.min(hi_c) {
-            let row = a_r - s * d as f64;
-            let col = a_c + c * d as f64;
-            let (r0, c0) = (row.floor(), col.floor());
-            let (fr, fc) = (row - r0, col - c0);
-            let (r0, c0) = (r0 as isize, c0 as isize);
-            let w = [
+/// One sample of the rotated grid: its upper-left neighbour `(r0, c0)` and
+/// the bilinear weights of `(r0, c0)`, `(r0, c0+1)`, `(r0+1, c0)`, `(r0+1, c0+1)`.
+struct Sample {
+    r0: isize,
+    c0: isize,
+    w: [f64; 4],
+}
+
+impl Sample {
+    #[inline(always)]
+    fn at(row: f64, col: f64) -> Self {
+        // floor by truncation of a positive number (row, col > −2 on the
+        // clipped range; `f64::floor` is a library call on baseline x86-64)
+        let (rt, ct) = ((row + 2.0) as isize, (col + 2.0) as isize);
+        let (fr, fc) = (row + 2.0 - rt as f64, col + 2.0 - ct as f64);
+        Sample {
+            r0: rt - 2,
+            c0: ct - 2,
+            w: [
                 (1.0 - fr) * (1.0 - fc),
                 (1.0 - fr) * fc,
                 fr * (1.0 - fc),
                 fr * fc,
-            ];
-            if r0 >= 0 && c0 >= 0 && r0 < last && c0 < last {
-                let p = r0 as usize * n + c0 as usize;
-                tap(d, p, w[0]);
-                tap(d, p + 1, w[1]);
-                tap(d, p + n, w[2]);
-                tap(d, p + n + 1, w[3]);
-            } else {
-                for (k, (dr, dc)) in [(0, 0), (0, 1), (1, 0), (1, 1)].into_iter().enumerate() {
-                    let (ri, ci) = (r0 + dr, c0 + dc);
-                    if ri >= 0 && ci >= 0 && ri <= last && ci <= last {
-                        tap(d, ri as usize * n + ci as usize, w[k]);
-                    }
-                }
+            ],
+        }
+    }
+
+    /// The interior case (all four neighbours in the `n×n` array): the
+    /// index of the upper-left one.
+    #[inline(always)]
+    fn interior(&self, n: usize) -> Option<usize> {
+        let last = n as isize - 1;
+        (self.r0 >= 0 && self.c0 >= 0 && self.r0 < last && self.c0 < last)
+            .then(|| self.r0 as usize * n + self.c0 as usize)
+    }
+
+    /// Calls `f(pixel, weight)` for the neighbours inside the array.
+    #[inline(always)]
+    fn edge_taps(&self, n: usize, mut f: impl FnMut(usize, f64)) {
+        let last = n as isize - 1;
+        for (k, (dr, dc)) in [(0, 0), (0, 1), (1, 0), (1, 1)].into_iter().enumerate() {
+            let (ri, ci) = (self.r0 + dr, self.c0 + dc);
+            if ri >= 0 && ci >= 0 && ri <= last && ci <= last {
+                f(ri as usize * n + ci as usize, self.w[k]);
+            }
+        }
+    }
+
+    /// The interpolated value of `image` at the sample.
+    #[inline(always)]
+    fn value(&self, image: &[f64], n: usize) -> f64 {
+        let w = &self.w;
+        match self.interior(n) {
+            Some(p) => {
+                let (top, bottom) = (&image[p..p + 2], &image[p + n..p + n + 2]);
+                (w[0] * top[0] + w[1] * top[1]) + (w[2] * bottom[0] + w[3] * bottom[1])
+            }
+            None => {
+                let mut v = 0.0;
+                self.edge_taps(n, |q, wq| v += wq * image[q]);
+                v
+            }
+        }
+    }
+
+    /// Adds `g` times the weights to the four neighbours in `image`.
+    #[inline(always)]
+    fn spread(&self, image: &mut [f64], n: usize, g: f64) {
+        let w = &self.w;
+        match self.interior(n) {
+            Some(p) => {
+                let top = &mut image[p..p + 2];
+                top[0] += w[0] * g;
+                top[1] += w[1] * g;
+                let bottom = &mut image[p + n..p + n + 2];
+                bottom[0] += w[2] * g;
+                bottom[1] += w[3] * g;
+            }
+            None => self.edge_taps(n, |q, wq| image[q] += wq * g),
+        }
+    }
+}
+
+/// Calls `f(detector, sample)` for every sample of the rotated grid of one
+/// angle `(cos θ, sin θ)` on an `n×n` image: `row_in = m − s·t + c·u`,
+/// `col_in = m + c·t + s·u` (`t = d − m`, `u = r − m`). The loop order is
+/// chosen so that the inner loop walks along the image rows (cache
+/// friendly): over the detectors when `|cos θ| ≥ |sin θ|`, along the ray
+/// otherwise.
+#[inline(always)]
+fn for_each_sample(n: usize, (c, s): (f64, f64), mut f: impl FnMut(usize, Sample)) {
+    let m = (n / 2) as f64;
+    if c.abs() >= s.abs() {
+        for r in 0..n {
+            let u = r as f64 - m;
+            // row_in = a_r − s·d, col_in = a_c + c·d
+            let (a_r, a_c) = (m + s * m + c * u, m - c * m + s * u);
+            let (lo_r, hi_r) = clip_range(a_r, -s, n);
+            let (lo_c, hi_c) = clip_range(a_c, c, n);
+            for d in lo_r.max(lo_c)..hi_r.min(hi_c) {
+                f(d, Sample::at(a_r - s * d as f64, a_c + c * d as f64));
+            }
+        }
+    } else {
+        for d in 0..n {
+            let t = d as f64 - m;
+            // row_in = a_r + c·r, col_in = a_c + s·r
+            let (a_r, a_c) = (m - s * t - c * m, m + c * t - s * m);
+            let (lo_r, hi_r) = clip_range(a_r, c, n);
+            let (lo_c, hi_c) = clip_range(a_c, s, n);
+            for r in lo_r.max(lo_c)..hi_r.min(hi_c) {
+                f(d, Sample::at(a_r + c * r as f64, a_c + s * r as f64));
             }
         }
     }
@@ -95,7 +169,7 @@ pub fn project(image: &[f64], n: usize, cos_sin: &[(f64, f64)]) -> Vec<f64> {
     let mut out = vec![0.0; n * cos_sin.len()];
     out.par_chunks_mut(n)
         .zip(cos_sin.par_iter())
-        .for_each(|(p, &cs)| for_each_tap(n, cs, |d, k, w| p[d] += w * image[k]));
+        .for_each(|(p, &cs)| for_each_sample(n, cs, |d, smp| p[d] += smp.value(image, n)));
     out
 }
 
@@ -111,7 +185,7 @@ pub fn backproject(projections: &[f64], n: usize, cos_sin: &[(f64, f64)]) -> Vec
             let mut img = vec![0.0; n * n];
             for (i, &cs) in chunk.iter().enumerate() {
                 let p = &projections[(k * per + i) * n..(k * per + i + 1) * n];
-                for_each_tap(n, cs, |d, q, w| img[q] += w * p[d]);
+                for_each_sample(n, cs, |d, smp| smp.spread(&mut img, n, p[d]));
             }
             img
         })

@@ -78,10 +78,16 @@ pub fn golden_order(angles_deg: &[f64]) -> Vec<usize> {
     order
 }
 
+/// Rays of one projection split into this many partial updates (fixed,
+/// so that the sums do not depend on the thread count).
+const RAY_CHUNKS: usize = 4;
+
 /// The geometry of one ray (see the module doc).
 struct Ray {
     s0: f64,
     samples: usize,
+    /// The Hamming taper `h_k`, `k = 0…N_s`.
+    taper: Vec<f64>,
 }
 
 impl Ray {
@@ -93,10 +99,42 @@ impl Ray {
         } else {
             0.0
         };
-        Ray {
-            s0,
-            samples: 2 * (2.0 * s0).ceil() as usize,
+        let samples = 2 * (2.0 * s0).ceil() as usize;
+        let taper = if samples >= 2 {
+            let arg = 2.0 * std::f64::consts::PI / (samples - 1) as f64;
+            (0..=samples)
+                .map(|k| (1.0 - HAMMING_BETA) - HAMMING_BETA * (arg * k as f64).cos())
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Ray { s0, samples, taper }
+    }
+
+    /// Adds the tapered correction of detector `d` (measured value
+    /// `measured`, current estimate `x`) to `update`.
+    fn correct(
+        &self,
+        n: usize,
+        d: usize,
+        cs: (f64, f64),
+        measured: f64,
+        x: &[f64],
+        update: &mut [f64],
+    ) {
+        if self.samples < 2 {
+            return;
         }
+        let (mut sum, mut norm) = (0.0, 0.0);
+        self.for_each_tap(n, d, cs, |q, w, _| {
+            sum += w * x[q];
+            norm += w * w;
+        });
+        if norm <= 0.0 {
+            return;
+        }
+        let dev = (measured - sum) / norm;
+        self.for_each_tap(n, d, cs, |q, w, k| update[q] += dev * w * self.taper[k]);
     }
 
     /// Calls `tap(pixel, weight, k)` for every weighted neighbour of every
@@ -120,9 +158,12 @@ impl Ray {
         let last = n as isize - 1;
         for k in 0..=self.samples {
             let (ri, ci) = (x0 + k as f64 * dx + m, y0 + k as f64 * dy + m);
-            let (fi, fj) = (ri.floor(), ci.floor());
-            let (di, dj) = (ri - fi, ci - fj);
-            let (i, j) = (fi as isize, fj as isize);
+            // the samples lie in the disc of radius N/2 − 1 about N/2, so
+            // both coordinates are ≥ 0 (up to rounding, hence the offset of
+            // 1) and truncation is the floor
+            let (ti, tj) = ((ri + 1.0) as isize, (ci + 1.0) as isize);
+            let (di, dj) = (ri + 1.0 - ti as f64, ci + 1.0 - tj as f64);
+            let (i, j) = (ti - 1, tj - 1);
             if i > 0 && j > 0 {
                 tap(i as usize * n + j as usize, (1.0 - di) * (1.0 - dj) * ds, k);
             }
@@ -205,44 +246,35 @@ impl Sart {
         let cs = angles.cos_sin();
         let order = golden_order(angles.deg());
         let rays: Vec<Ray> = (0..n).map(|d| Ray::new(n, d)).collect();
-        let mut update = vec![0.0; n * n];
+        let per = n.div_ceil(RAY_CHUNKS);
+        let mut parts = vec![vec![0.0; n * n]; RAY_CHUNKS];
         for _ in 0..self.iterations {
             for &a in &order {
                 let p = &proj[a * n..(a + 1) * n];
-                let deviation: Vec<f64> = (0..n)
-                    .into_par_iter()
-                    .map(|d| {
-                        let (mut sum, mut norm) = (0.0, 0.0);
-                        rays[d].for_each_tap(n, d, cs[a], |q, w, _| {
-                            sum += w * x[q];
-                            norm += w * w;
-                        });
-                        if norm > 0.0 {
-                            (p[d] - sum) / norm
-                        } else {
-                            0.0
-                        }
-                    })
-                    .collect();
-                update.iter_mut().for_each(|u| *u = 0.0);
-                for (d, ray) in rays.iter().enumerate() {
-                    let dev = deviation[d];
-                    if dev == 0.0 || ray.samples < 2 {
-                        continue;
-                    }
-                    let arg = 2.0 * std::f64::consts::PI / (ray.samples - 1) as f64;
-                    ray.for_each_tap(n, d, cs[a], |q, w, k| {
-                        let h = (1.0 - HAMMING_BETA) - HAMMING_BETA * (arg * k as f64).cos();
-                        update[q] += dev * w * h;
-                    });
-                }
-                let lambda = self.relaxation;
-                x.iter_mut().zip(&update).for_each(|(v, u)| {
-                    *v += lambda * u;
-                    if self.non_negative && *v < 0.0 {
-                        *v = 0.0;
+                let x_now = &x;
+                parts.par_iter_mut().enumerate().for_each(|(chunk, part)| {
+                    for d in chunk * per..((chunk + 1) * per).min(n) {
+                        rays[d].correct(n, d, cs[a], p[d], x_now, part);
                     }
                 });
+                let lambda = self.relaxation;
+                let parts_ref = &mut parts;
+                x.par_chunks_mut(n).enumerate().for_each(|(row, xs)| {
+                    for (j, v) in xs.iter_mut().enumerate() {
+                        let q = row * n + j;
+                        let mut u = 0.0;
+                        for part in parts_ref.iter() {
+                            u += part[q];
+                        }
+                        *v += lambda * u;
+                        if self.non_negative && *v < 0.0 {
+                            *v = 0.0;
+                        }
+                    }
+                });
+                parts
+                    .par_iter_mut()
+                    .for_each(|part| part.iter_mut().for_each(|u| *u = 0.0));
             }
         }
         Ok(Array2::from_shape_vec((n, n), x).expect("n×n image"))
