@@ -71,6 +71,10 @@ pub enum Command {
     ///
     /// Example: aperture validate examples/cubic_f2.toml
     Validate(ValidateArgs),
+    /// Parallel-beam projection tomography (scikit-image's conventions):
+    /// the Radon transform of an image and reconstructions from a sinogram.
+    #[command(subcommand)]
+    Tomography(crate::commands::tomography::TomographyCommand),
 }
 
 /// `aperture dof`.

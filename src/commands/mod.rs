@@ -10,6 +10,7 @@ mod report;
 mod simulate_options;
 mod superres;
 mod through_focus;
+pub(crate) mod tomography;
 mod validate;
 
 use crate::cli::{Cli, Command};
@@ -49,6 +50,7 @@ pub fn run(cli: Cli) -> Result<()> {
             crate::say!("{}", String::from_utf8_lossy(&buf).trim_end());
             Ok(())
         }
+        Command::Tomography(c) => tomography::run(&c),
     }
 }
 

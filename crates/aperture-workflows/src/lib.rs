@@ -25,6 +25,7 @@
 //! - [`tombo`]: the TOMBO lenslet array as a simulation design, and its capture.
 //! - [`superres`]: register → reconstruct several low-resolution frames into one image.
 //! - [`characterise`]: the measurement matrix of a lenslet array, its SVD and truncated-SVD reconstructions.
+//! - [`tomography`]: parallel-beam projection tomography (Radon transform, FBP, SART, SIRT, CGLS, TV).
 #![deny(missing_docs)]
 
 pub mod characterise;
@@ -40,6 +41,7 @@ pub mod superres;
 pub mod table;
 pub mod through_focus;
 pub mod tombo;
+pub mod tomography;
 
 pub use error::{WorkflowError, WorkflowResult};
 pub use progress::{Progress, Silent};
