@@ -116,6 +116,26 @@ SUPERRES_TARGETS = [
     ("s3_svd_2025x2500", "svd_2025x2500", "numpy.linalg.svd", 1.0),
 ]
 
+# Tomography workloads: criterion group `tomography` (crates/aperture-tomography/benches/tomography.rs)
+# against bench/peers_tomography.py (scikit-image's radon, iradon, iradon_sart).
+TOMOGRAPHY_WORKLOADS = [
+    ("T1", "radon_400_400", "radon_400_400",
+     "parallel-beam Radon transform (bilinear, circle=True) of a 400² disc phantom at 400 angles "
+     "over [0°, 180°); ours: `radon::forward`, rayon over angles"),
+    ("T2", "fbp_400_400", "fbp_400_400",
+     "filtered backprojection (ramp, zero-padded FFT filter, linear interpolation) of the T1 "
+     "sinogram; ours: `fbp::reconstruct`, rayon over row blocks"),
+    ("T3", "sart10_160", "sart10_160",
+     "10 SART sweeps (relaxation 0.15, golden-section order) on a 160² phantom at 160 angles; "
+     "ours: `Sart::run`, rays of a projection in four parallel partial updates"),
+]
+# (our benchmark, peer workload, peer library, required peer/ours)
+TOMOGRAPHY_TARGETS = [
+    ("radon_400_400", "radon_400_400", "scikit-image", 10.0),
+    ("fbp_400_400", "fbp_400_400", "scikit-image", 10.0),
+    ("sart10_160", "sart10_160", "scikit-image", 5.0),
+]
+
 # W2/W3 need 41 planes × 2 FFTs of 512² (pupil -> field, PSF -> OTF).
 FFTS_PER_STACK = 82
 
@@ -323,8 +343,10 @@ def _suites(args):
     return {t.strip() for t in getattr(args, "suites", "optics,restore,superres").split(",") if t.strip()}
 
 
-def build(ours, peers, peer_meta, since, args, ours_restore=None, ours_superres=None):
+def build(ours, peers, peer_meta, since, args, ours_restore=None, ours_superres=None,
+          ours_tomography=None):
     ours_restore = ours_restore or {}
+    ours_tomography = ours_tomography or {}
     ours_superres = ours_superres or {}
     out = []
     now = dt.datetime.now().strftime("%Y-%m-%d %H:%M")
@@ -374,6 +396,12 @@ def build(ours, peers, peer_meta, since, args, ours_restore=None, ours_superres=
         summary += m
     if have_superres:
         s, m = workload_sections(SUPERRES_WORKLOADS, ours_superres, peers, since, SUPERRES_EXTRA)
+        sections += s
+        summary += m
+    have_tomography = "tomography" in suites and (bool(ours_tomography)
+                                                  or any(w[2] in peers for w in TOMOGRAPHY_WORKLOADS))
+    if have_tomography:
+        s, m = workload_sections(TOMOGRAPHY_WORKLOADS, ours_tomography, peers, since, {})
         sections += s
         summary += m
 
@@ -433,6 +461,22 @@ def build(ours, peers, peer_meta, since, args, ours_restore=None, ours_superres=
                    "through OpenBLAS (threads as the library sets them); ours is faer's thin SVD.")
         out.append("")
 
+    if have_tomography:
+        out.append("## Tomography targets")
+        out.append("")
+        out.append("| workload | ours | against | peer / ours | target | met |")
+        out.append("|---|---|---|---:|---:|---|")
+        for fn, wl, lib, target in TOMOGRAPHY_TARGETS:
+            mine = ours_tomography.get(fn, (None,))[0]
+            peer = peers.get(wl, {}).get(lib, (None, ""))[0]
+            r = ratio(peer, mine)
+            met = "—" if r is None else ("yes" if r >= target else "**no**")
+            out.append(f"| {wl} | `{fn}` | {lib} | {fmt_ratio(r)} | ≥ {target:g}× | {met} |")
+        out.append("")
+        out.append("scikit-image runs on one thread; ours uses every rayon thread. Both sides compute "
+                   "the same numbers (the tomography crate's fixture tests match them to 1e-12).")
+        out.append("")
+
     if have_optics:
         # FFT floor: how close W2 (and W3, same FFTs) get to the cost of their FFTs alone.
         floor = ours.get("w2_fft_floor", (None,))[0]
@@ -487,6 +531,8 @@ def main(argv=None):
     ap.add_argument("--superres-groups", default="registration,superres,tsvd",
                     help="criterion groups of the superresolution benches "
                          "(default: registration,superres,tsvd)")
+    ap.add_argument("--tomography-group", default="tomography",
+                    help="criterion group of the tomography benches (default: tomography)")
     ap.add_argument("--suites", default="optics,restore,superres",
                     help="comma-separated suites to report: optics, restore, superres (default: all; "
                          "a suite with no results on either side is left out anyway)")
@@ -507,24 +553,26 @@ def main(argv=None):
         ap.error(f"peer CSV not found: {', '.join(missing)}")
 
     suites = {t.strip() for t in args.suites.split(",") if t.strip()}
-    if not suites <= {"optics", "restore", "superres"}:
-        ap.error("--suites takes optics, restore and/or superres")
+    if not suites <= {"optics", "restore", "superres", "tomography"}:
+        ap.error("--suites takes optics, restore, superres and/or tomography")
     ours = read_ours(args.criterion_dir, args.group) if "optics" in suites else {}
     ours_restore = read_ours(args.criterion_dir, args.restore_group) if "restore" in suites else {}
     ours_superres = {}
     if "superres" in suites:
         for grp in args.superres_groups.split(","):
             ours_superres.update(read_ours(args.criterion_dir, grp.strip()))
+    ours_tomography = (read_ours(args.criterion_dir, args.tomography_group)
+                       if "tomography" in suites else {})
     peers, meta = read_peers(args.peers)
-    if not ours and not ours_restore and not ours_superres:
+    if not ours and not ours_restore and not ours_superres and not ours_tomography:
         print(f"compare: no criterion results for groups '{args.group}', '{args.restore_group}' "
               f"or '{args.superres_groups}' under {args.criterion_dir}", file=sys.stderr)
     if not peers:
         print("compare: no peer rows", file=sys.stderr)
-    if not ours and not ours_restore and not ours_superres and not peers:
+    if not ours and not ours_restore and not ours_superres and not ours_tomography and not peers:
         return 1
 
-    report = build(ours, peers, meta, args.since, args, ours_restore, ours_superres)
+    report = build(ours, peers, meta, args.since, args, ours_restore, ours_superres, ours_tomography)
     sys.stdout.write(report)
     if args.out and args.out != "-":
         os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)

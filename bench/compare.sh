@@ -19,6 +19,8 @@
 #                      workloads is listed is skipped, cargo bench included. In the superres
 #                      suite a named S workload also picks its cargo bench and peer script
 #                      (S1: registration, S2: superres, S3: tsvd; all three without --only)
+#   --suite tomography runs the tomography suite (T1-T3: crates/aperture-tomography/benches/
+#                      tomography.rs vs bench/peers_tomography.py); not part of `all`
 #   --no-ours          skip cargo bench, reuse the criterion results already on disk
 #   (the optics suite also times W1/W2 through the Python package: bench/peers_python.py,
 #   after `pip install ./python` into the peers venv; rows `aperture-python`)
@@ -79,7 +81,8 @@ case "$suite" in
   optics) do_optics=1; do_restore=0; do_superres=0 ;;
   restore) do_optics=0; do_restore=1; do_superres=0 ;;
   superres) do_optics=0; do_restore=0; do_superres=1 ;;
-  *) echo "compare: --suite must be optics, restore, superres or all" >&2; exit 1 ;;
+  tomography) do_optics=0; do_restore=0; do_superres=0 ;;
+  *) echo "compare: --suite must be optics, restore, superres, tomography or all" >&2; exit 1 ;;
 esac
 [ -z "$only_w" ] && only_w=W1,W2,W3,W4
 [ -z "$only_r" ] && only_r=R1,R2,R3
@@ -187,6 +190,22 @@ if [ "$run_peers" = 1 ]; then
   fi
 fi
 
+do_tomography=0
+[ "$suite" = tomography ] && do_tomography=1
+if [ "$do_tomography" = 1 ]; then
+  if [ "$run_ours" = 1 ]; then
+    echo "== aperture: cargo bench -p aperture-tomography --bench tomography -- --noplot ${filter[*]:-}"
+    cargo bench -p aperture-tomography --bench tomography -- --noplot "${filter[@]}" 2>&1 \
+      | tee "$results/ours_tomography.log"
+  fi
+  if [ "$run_peers" = 1 ]; then
+    echo "== peers: $venv/bin/python bench/peers_tomography.py"
+    BENCH_RESULTS=$results PYTHONWARNINGS=ignore "$venv/bin/python" "$repo/bench/peers_tomography.py" \
+      | tee "$results/peers_tomography.csv.tmp"
+    mv "$results/peers_tomography.csv.tmp" "$results/peers_tomography.csv"
+  fi
+fi
+
 echo "== comparison"
 since_arg=()
 [ "$run_ours" = 1 ] && since_arg=(--since "$since")
@@ -199,9 +218,12 @@ peers_args=()
   && peers_args+=(--peers "$results/peers_registration.csv")
 [ "$do_superres" = 1 ] && [ "$run_s2" = 1 ] && [ -f "$results/peers_superres.csv" ] \
   && peers_args+=(--peers "$results/peers_superres.csv")
+[ "$do_tomography" = 1 ] && [ -f "$results/peers_tomography.csv" ] \
+  && peers_args+=(--peers "$results/peers_tomography.csv")
 suites_arg=""
 [ "$do_optics" = 1 ] && suites_arg+="${suites_arg:+,}optics"
 [ "$do_restore" = 1 ] && suites_arg+="${suites_arg:+,}restore"
 [ "$do_superres" = 1 ] && suites_arg+="${suites_arg:+,}superres"
+[ "$do_tomography" = 1 ] && suites_arg+="${suites_arg:+,}tomography"
 python3 "$repo/bench/compare.py" --criterion-dir "$criterion_dir" "${peers_args[@]}" --suites "$suites_arg" \
   --out "$results/compare.md" "${since_arg[@]}"
