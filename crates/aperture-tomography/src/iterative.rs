@@ -422,6 +422,25 @@ mod tests {
     }
 
     #[test]
+    fn cgls_solves_a_small_least_squares_problem_in_few_iterations() {
+        // conjugate gradients reach the least-squares solution of a problem
+        // with m unknowns in at most m steps (exact arithmetic); here 37
+        // unknowns (the disc of a 7×7 image) and 60 steps: the normal-equation
+        // residual ‖Aᵀ(b − Ax)‖ must vanish to rounding
+        let n = 7;
+        let angles = Angles::grid(0.0, 180.0, 9).unwrap();
+        let op = Operator::new(n, &angles);
+        let b: Vec<f64> = (0..n * 9).map(|k| ((k * 37 % 11) as f64) / 11.0).collect();
+        let x = cgls(&op, &b, 60, false);
+        let ax = op.apply(&x);
+        let r: Vec<f64> = b.iter().zip(&ax).map(|(u, v)| u - v).collect();
+        let g = op.adjoint(&r);
+        let atb = op.adjoint(&b);
+        let rel = (dot(&g, &g) / dot(&atb, &atb)).sqrt();
+        assert!(rel < 1e-9, "normal residual {rel}");
+    }
+
+    #[test]
     fn sirt_and_tv_converge_towards_the_truth() {
         let n = 40;
         let truth = disc_phantom(n);
