@@ -112,7 +112,10 @@ impl Ray {
     }
 
     /// Adds the tapered correction of detector `d` (measured value
-    /// `measured`, current estimate `x`) to `update`.
+    /// `measured`, current estimate `x`) to `update`; `taps` is scratch
+    /// space for the ray's (pixel, weight × taper) pairs, so that the
+    /// positions are computed once for the sum and the spread.
+    #[allow(clippy::too_many_arguments)]
     fn correct(
         &self,
         n: usize,
@@ -121,20 +124,25 @@ impl Ray {
         measured: f64,
         x: &[f64],
         update: &mut [f64],
+        taps: &mut Vec<(usize, f64)>,
     ) {
         if self.samples < 2 {
             return;
         }
+        taps.clear();
         let (mut sum, mut norm) = (0.0, 0.0);
-        self.for_each_tap(n, d, cs, |q, w, _| {
+        self.for_each_tap(n, d, cs, |q, w, k| {
             sum += w * x[q];
             norm += w * w;
+            taps.push((q, w * self.taper[k]));
         });
         if norm <= 0.0 {
             return;
         }
         let dev = (measured - sum) / norm;
-        self.for_each_tap(n, d, cs, |q, w, k| update[q] += dev * w * self.taper[k]);
+        for &(q, wt) in taps.iter() {
+            update[q] += dev * wt;
+        }
     }
 
     /// Calls `tap(pixel, weight, k)` for every weighted neighbour of every
@@ -253,8 +261,9 @@ impl Sart {
                 let p = &proj[a * n..(a + 1) * n];
                 let x_now = &x;
                 parts.par_iter_mut().enumerate().for_each(|(chunk, part)| {
+                    let mut taps = Vec::with_capacity(8 * n + 8);
                     for d in chunk * per..((chunk + 1) * per).min(n) {
-                        rays[d].correct(n, d, cs[a], p[d], x_now, part);
+                        rays[d].correct(n, d, cs[a], p[d], x_now, part, &mut taps);
                     }
                 });
                 let lambda = self.relaxation;
