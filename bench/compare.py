@@ -364,6 +364,8 @@ def build(ours, peers, peer_meta, since, args, ours_restore=None, ours_superres=
               if suite in _suites(args)]
     if "superres" in _suites(args):
         groups += [g.strip() for g in getattr(args, "superres_groups", "").split(",") if g.strip()]
+    if "tomography" in _suites(args):
+        groups.append(getattr(args, "tomography_group", "tomography"))
     out.append(f"- ours: criterion groups {', '.join('`' + g + '`' for g in groups) or '(none)'} "
                f"in `{args.criterion_dir}`")
     when = lambda p: dt.datetime.fromtimestamp(os.path.getmtime(p)).strftime("%Y-%m-%d %H:%M")  # noqa: E731
