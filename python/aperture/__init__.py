@@ -17,7 +17,7 @@ Optics: :func:`dof`, :func:`psf`, :func:`mtf`, :func:`through_focus`.
 Restoration: :func:`wiener`, :func:`richardson_lucy`, :func:`tv_deconvolve`,
 :func:`convolve`. Registration and superresolution: :func:`register`,
 :func:`superres`. Studies: :mod:`aperture.multiaperture`,
-:mod:`aperture.edof`, :func:`report`.
+:mod:`aperture.edof`, :func:`report`. Tomography: :mod:`aperture.tomography`.
 """
 
 from __future__ import annotations
@@ -65,6 +65,7 @@ __all__ = [
     "report",
     "multiaperture",
     "edof",
+    "tomography",
     "__version__",
 ]
 
@@ -167,3 +168,4 @@ def report(
 
 
 from . import edof, multiaperture  # noqa: E402  (submodules use the names above)
+from . import tomography  # noqa: E402

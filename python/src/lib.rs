@@ -18,6 +18,7 @@
 //! - [`superres`] — `register`, superresolution.
 //! - [`studies`] — multiaperture analysis and capture, the EDOF study, the report.
 //! - [`progress`] — progress bars when asked.
+//! - [`tomography`] — `radon`, `iradon` and the reconstructions of `aperture.tomography`.
 
 #[cfg(not(target_env = "msvc"))]
 pub mod allocator;
@@ -30,6 +31,7 @@ pub mod restore;
 pub mod studies;
 pub mod superres;
 pub mod toml_py;
+pub mod tomography;
 
 use pyo3::prelude::*;
 
@@ -54,5 +56,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(studies::simulate_native, m)?)?;
     m.add_function(wrap_pyfunction!(studies::edof_native, m)?)?;
     m.add_function(wrap_pyfunction!(studies::report_native, m)?)?;
+    m.add_function(wrap_pyfunction!(tomography::radon, m)?)?;
+    m.add_function(wrap_pyfunction!(tomography::iradon, m)?)?;
+    m.add_function(wrap_pyfunction!(tomography::reconstruct_native, m)?)?;
     Ok(())
 }
