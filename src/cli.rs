@@ -75,6 +75,10 @@ pub enum Command {
     /// processes) or as a Slurm job array, resumable, merged to one table.
     #[command(subcommand)]
     Sweep(crate::cli_sweep::SweepCommand),
+    /// Parallel-beam projection tomography (scikit-image's conventions):
+    /// the Radon transform of an image and reconstructions from a sinogram.
+    #[command(subcommand)]
+    Tomography(crate::commands::tomography::TomographyCommand),
 }
 
 /// `aperture dof`.

@@ -19,6 +19,7 @@ Restoration: :func:`wiener`, :func:`richardson_lucy`, :func:`tv_deconvolve`,
 :func:`superres`. Studies: :mod:`aperture.multiaperture`,
 :mod:`aperture.edof`, :func:`report`. Design sweeps (points for Dask or any
 executor, the local runner, the merged table): :mod:`aperture.sweep`.
+Tomography: :mod:`aperture.tomography`.
 """
 
 from __future__ import annotations
@@ -67,6 +68,7 @@ __all__ = [
     "multiaperture",
     "edof",
     "sweep",
+    "tomography",
     "__version__",
 ]
 
@@ -168,4 +170,4 @@ def report(
     return Result(json.loads(text))
 
 
-from . import edof, multiaperture, sweep  # noqa: E402  (submodules use the names above)
+from . import edof, multiaperture, sweep, tomography  # noqa: E402  (submodules use the names above)

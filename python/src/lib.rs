@@ -18,6 +18,7 @@
 //! - [`superres`] — `register`, superresolution.
 //! - [`studies`] — multiaperture analysis and capture, the EDOF study, the report.
 //! - [`progress`] — progress bars when asked.
+//! - [`tomography`] — `radon`, `iradon` and the reconstructions of `aperture.tomography`.
 
 #[cfg(not(target_env = "msvc"))]
 pub mod allocator;
@@ -31,6 +32,7 @@ pub mod studies;
 pub mod superres;
 pub mod sweep;
 pub mod toml_py;
+pub mod tomography;
 
 use pyo3::prelude::*;
 
@@ -60,5 +62,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::sweep_table_native, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_run_native, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_merge_native, m)?)?;
+    m.add_function(wrap_pyfunction!(tomography::radon, m)?)?;
+    m.add_function(wrap_pyfunction!(tomography::iradon, m)?)?;
+    m.add_function(wrap_pyfunction!(tomography::reconstruct_native, m)?)?;
     Ok(())
 }

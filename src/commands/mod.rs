@@ -11,6 +11,7 @@ mod simulate_options;
 mod superres;
 mod sweep;
 mod through_focus;
+pub(crate) mod tomography;
 mod validate;
 
 use crate::cli::{Cli, Command};
@@ -51,6 +52,7 @@ pub fn run(cli: Cli) -> Result<()> {
             crate::say!("{}", String::from_utf8_lossy(&buf).trim_end());
             Ok(())
         }
+        Command::Tomography(c) => tomography::run(&c),
     }
 }
 
