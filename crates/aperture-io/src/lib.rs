@@ -9,6 +9,9 @@
 
 pub mod arrays;
 pub mod atomic;
+pub mod cassi;
+mod cassi_check;
+pub mod cube;
 pub mod design;
 pub mod edof;
 pub mod error;
