@@ -71,6 +71,9 @@ pub enum Command {
     ///
     /// Example: aperture validate examples/cubic_f2.toml
     Validate(ValidateArgs),
+    /// Coded aperture snapshot spectral imaging: simulate, reconstruct, compare.
+    #[command(subcommand)]
+    Cassi(crate::commands::cassi::CassiCommand),
 }
 
 /// `aperture dof`.

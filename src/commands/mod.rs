@@ -1,5 +1,6 @@
 //! One file per command; `run` dispatches.
 
+pub(crate) mod cassi;
 mod characterise;
 mod dof;
 pub(crate) mod edof;
@@ -30,6 +31,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Report(a) => report::run(&a, cli.max_memory_gb, cli.quiet),
         Command::Edof(a) => edof::run(&a, cli.quiet),
         Command::Validate(a) => validate::run(&a),
+        Command::Cassi(c) => cassi::run(&c),
         Command::Init(a) => init::run(&a),
         Command::Multiaperture(crate::cli::MultiapertureCommand::Analyze(a)) => {
             multiaperture::analyze(&a)

@@ -25,3 +25,4 @@ pub mod sections;
 pub use build::{build_report, ReportSpec};
 pub use error::{ReportError, ReportResult};
 pub use page::Report;
+pub mod spectral_plots;

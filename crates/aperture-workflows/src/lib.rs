@@ -43,3 +43,4 @@ pub mod tombo;
 
 pub use error::{WorkflowError, WorkflowResult};
 pub use progress::{Progress, Silent};
+pub mod cassi;

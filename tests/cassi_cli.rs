@@ -1,0 +1,222 @@
+//! `aperture cassi`: simulate → reconstruct on a small cube given as
+//! `--cube NAME.npy` with its `NAME.json` sidecar, and bad input (exit 2,
+//! the field named, nothing written).
+
+use ndarray::Array3;
+use ndarray_npy::{ReadNpyExt, WriteNpyExt};
+use std::path::Path;
+use std::process::Command;
+
+fn aperture(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_aperture"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn design(dir: &Path, extra: &str) -> String {
+    let p = dir.join("d.toml");
+    std::fs::write(&p, format!("[cassi]\nbands_nm = {{ start = 450, stop = 650, count = 8 }}\ndispersion_px_per_band = 2\n{extra}")).unwrap();
+    p.display().to_string()
+}
+
+/// A piecewise-constant 48×48×8 cube: four squares with smooth spectra.
+fn write_cube(path: &Path, bands: usize, nan: bool) {
+    let mut c = Array3::from_shape_fn((48, 48, bands), |(i, j, k)| {
+        let q = (i / 24) * 2 + j / 24;
+        let t = k as f64 / (bands - 1).max(1) as f64;
+        [
+            0.2 + 0.6 * t,
+            0.8 - 0.5 * t,
+            0.5 + 0.3 * (3.0 * t).sin(),
+            0.3,
+        ][q]
+    });
+    if nan {
+        c[[5, 6, 1]] = f64::NAN;
+    }
+    c.write_npy(std::fs::File::create(path).unwrap()).unwrap();
+    let bands_nm: Vec<f64> = (0..bands)
+        .map(|k| 450.0 + 200.0 * k as f64 / (bands - 1) as f64)
+        .collect();
+    std::fs::write(
+        path.with_extension("json"),
+        serde_json::json!({ "bands_nm": bands_nm }).to_string(),
+    )
+    .unwrap();
+}
+
+#[test]
+fn simulate_then_reconstruct_a_cube_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = design(dir.path(), "");
+    let cube = dir.path().join("scene.npy");
+    write_cube(&cube, 8, false);
+    let sim = dir.path().join("sim");
+    let o = aperture(&[
+        "cassi",
+        "simulate",
+        &d,
+        "--cube",
+        cube.to_str().unwrap(),
+        "--out",
+        sim.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "measurement.npy",
+        "measurement.tiff",
+        "mask.npy",
+        "truth.npy",
+        "truth.json",
+        "truth_rgb.png",
+        "summary.json",
+        "design.toml",
+    ] {
+        assert!(sim.join(f).exists(), "{f}");
+    }
+    let y =
+        ndarray::Array2::<f64>::read_npy(std::fs::File::open(sim.join("measurement.npy")).unwrap())
+            .unwrap();
+    // detector rows × (columns + d·(L − 1)) = 48 × (48 + 14)
+    assert_eq!(y.dim(), (48, 62));
+    let rec = dir.path().join("rec");
+    let o = aperture(&[
+        "cassi",
+        "reconstruct",
+        sim.to_str().unwrap(),
+        "--truth",
+        cube.to_str().unwrap(),
+        "--out",
+        rec.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(rec.join("summary.json")).unwrap()).unwrap();
+    let (psnr, base) = (
+        s["psnr_db"].as_f64().unwrap(),
+        s["baseline_psnr_db"].as_f64().unwrap(),
+    );
+    assert!(psnr > base + 4.5, "{psnr} vs baseline {base}");
+    assert_eq!(s["psnr_per_band_db"].as_array().unwrap().len(), 8);
+    assert!(
+        s["ssim"].as_f64().unwrap() > 0.5 && s["sam_deg"].as_f64().unwrap() < 15.0,
+        "{s}"
+    );
+    for f in [
+        "cube.npy",
+        "cube.json",
+        "rgb.png",
+        "bands.png",
+        "spectra.svg",
+    ] {
+        assert!(rec.join(f).exists(), "{f}");
+    }
+}
+
+fn fails_naming(args: &[&str], out: &Path, field: &str) {
+    let o = aperture(args);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains(field), "expected {field} in: {err}");
+    assert!(!out.exists(), "nothing may be written");
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = out.to_str().unwrap();
+    let cube = dir.path().join("c.npy");
+    write_cube(&cube, 6, false);
+    let c = cube.to_str().unwrap();
+    fails_naming(
+        &[
+            "cassi",
+            "simulate",
+            &design(dir.path(), ""),
+            "--cube",
+            c,
+            "--out",
+            o,
+        ],
+        &out,
+        "bands_nm",
+    );
+    let nan = dir.path().join("n.npy");
+    write_cube(&nan, 8, true);
+    fails_naming(
+        &[
+            "cassi",
+            "simulate",
+            &design(dir.path(), ""),
+            "--cube",
+            nan.to_str().unwrap(),
+            "--out",
+            o,
+        ],
+        &out,
+        "cube[5, 6, 1]",
+    );
+    let neg = design(dir.path(), "").replace("d.toml", "neg.toml");
+    std::fs::write(
+        &neg,
+        "[cassi]\nbands_nm = { start = 450, stop = 650, count = 8 }\ndispersion_px_per_band = -2\n",
+    )
+    .unwrap();
+    fails_naming(
+        &["cassi", "simulate", &neg, "--chart", "--out", o],
+        &out,
+        "cassi.dispersion_px_per_band",
+    );
+    let wide = design(dir.path(), "detector_columns = 300\n").replace("count = 8", "count = 200");
+    let _ = wide;
+    let wide_p = dir.path().join("wide.toml");
+    std::fs::write(
+        &wide_p,
+        "[cassi]\nbands_nm = { start = 450, stop = 650, count = 200 }\ndetector_columns = 300\n",
+    )
+    .unwrap();
+    fails_naming(
+        &[
+            "cassi",
+            "simulate",
+            wide_p.to_str().unwrap(),
+            "--chart",
+            "--out",
+            o,
+        ],
+        &out,
+        "cassi.detector_columns",
+    );
+    // a user mask of the wrong shape, and an all-zero mask
+    let m = dir.path().join("m.npy");
+    ndarray::Array2::<f64>::ones((10, 10))
+        .write_npy(std::fs::File::create(&m).unwrap())
+        .unwrap();
+    let with_mask = design(
+        dir.path(),
+        "[cassi.mask]\nkind = \"file\"\nfile = \"m.npy\"\n",
+    );
+    write_cube(&cube, 8, false);
+    fails_naming(
+        &["cassi", "simulate", &with_mask, "--cube", c, "--out", o],
+        &out,
+        "mask",
+    );
+    ndarray::Array2::<f64>::zeros((48, 48))
+        .write_npy(std::fs::File::create(&m).unwrap())
+        .unwrap();
+    fails_naming(
+        &["cassi", "simulate", &with_mask, "--cube", c, "--out", o],
+        &out,
+        "all zeros",
+    );
+}
