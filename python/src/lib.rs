@@ -18,10 +18,12 @@
 //! - [`superres`] — `register`, superresolution.
 //! - [`studies`] — multiaperture analysis and capture, the EDOF study, the report.
 //! - [`progress`] — progress bars when asked.
+//! - [`cassi`] — CASSI simulation and reconstruction, with a Python denoiser hook.
 
 #[cfg(not(target_env = "msvc"))]
 pub mod allocator;
 pub mod arrays;
+pub mod cassi;
 pub mod design;
 pub mod errors;
 pub mod optics;
@@ -54,5 +56,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(studies::simulate_native, m)?)?;
     m.add_function(wrap_pyfunction!(studies::edof_native, m)?)?;
     m.add_function(wrap_pyfunction!(studies::report_native, m)?)?;
+    m.add_function(wrap_pyfunction!(cassi::cassi_simulate_native, m)?)?;
+    m.add_function(wrap_pyfunction!(cassi::cassi_reconstruct_native, m)?)?;
     Ok(())
 }
