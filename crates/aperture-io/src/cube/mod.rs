@@ -6,8 +6,10 @@
 //!   START:STOP:COUNT` (both ends included, see [`parse_bands_arg`]).
 //!   [`write_cube_npy`] writes both files atomically.
 //!
-//! Other layouts (multi-page TIFF, ENVI, a folder of PNGs) are read by the
-//! same [`read_cube`] entry point as they are added.
+//! - multi-page TIFF (`.tif`/`.tiff`), ENVI (`.hdr`; its `wavelength` field
+//!   gives the bands) and a folder of one PNG per band: see [`formats`].
+//!   Without ENVI wavelengths the bands come from a sidecar `NAME.json`
+//!   (`bands.json` inside a PNG folder) or `--bands-nm`.
 
 use crate::arrays::write_npy3;
 use crate::atomic::write_bytes;
@@ -16,6 +18,8 @@ use aperture_cassi::Cube;
 use ndarray::Array3;
 use ndarray_npy::ReadNpyExt;
 use std::path::{Path, PathBuf};
+
+pub mod formats;
 
 /// The sidecar path `NAME.json` of `NAME.npy`.
 pub fn sidecar_path(npy: &Path) -> PathBuf {
@@ -98,16 +102,29 @@ fn read_npy3(path: &Path) -> Result<Array3<f64>, IoError> {
 /// its index).
 pub fn read_cube(path: &Path, bands_nm: Option<&[f64]>) -> Result<Cube, IoError> {
     let ext = path.extension().map(|e| e.to_string_lossy().to_lowercase());
+    let mut embedded = None;
     let data = match ext.as_deref() {
         Some("npy") => read_npy3(path)?,
+        Some("tif") | Some("tiff") => formats::read_tiff_stack(path)?,
+        Some("hdr") => {
+            let (c, wl) = formats::read_envi(path)?;
+            embedded = wl.filter(|w| !w.is_empty());
+            c
+        }
+        _ if path.is_dir() => formats::read_png_folder(path)?,
         _ => {
-            return Err(read_err(path, "unknown cube format: give a .npy (rows, columns, bands) cube with a NAME.json sidecar"));
+            return Err(read_err(path, "unknown cube format: give a .npy (rows, columns, bands) cube with a NAME.json sidecar, a multi-page .tiff, an ENVI .hdr or a folder of PNGs"));
         }
     };
-    let bands = match bands_nm {
-        Some(b) => b.to_vec(),
-        None => {
-            let side = sidecar_path(path);
+    let bands = match (bands_nm, embedded) {
+        (Some(b), _) => b.to_vec(),
+        (None, Some(w)) => w,
+        (None, None) => {
+            let side = if path.is_dir() {
+                path.join("bands.json")
+            } else {
+                sidecar_path(path)
+            };
             if !side.exists() {
                 return Err(read_err(
                     path,
