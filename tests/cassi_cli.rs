@@ -220,3 +220,55 @@ fn bad_input_exits_2_naming_the_field() {
         "all zeros",
     );
 }
+
+#[test]
+fn compare_maps_the_regimes() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = design(dir.path(), "").replace("d.toml", "d6.toml");
+    std::fs::write(
+        &d,
+        "[cassi]\nbands_nm = { start = 450, stop = 650, count = 6 }\nrows = 32\ncolumns = 48\n",
+    )
+    .unwrap();
+    let out = dir.path().join("cmp");
+    let o = aperture(&[
+        "cassi",
+        "compare",
+        &d,
+        "--chart",
+        "--light-e",
+        "100,1000000",
+        "--read-noise-e",
+        "0,30",
+        "--iterations",
+        "30",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let cells = s["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 4);
+    let cell = |light: f64, read: f64| {
+        cells
+            .iter()
+            .find(|c| {
+                c["light_e"].as_f64() == Some(light) && c["read_noise_e"].as_f64() == Some(read)
+            })
+            .unwrap()
+    };
+    // few photons and 30 e⁻ of read noise per read: a push-broom voxel gets 1/48 of
+    // the exposure and one read each, the snapshot one read per detector pixel
+    let dim = cell(100.0, 30.0);
+    assert!(
+        dim["snapshot"]["psnr_db"].as_f64() > dim["pushbroom"]["psnr_db"].as_f64(),
+        "{dim}"
+    );
+    // plenty of light, no read noise: direct measurement (filter wheel, 1/6 of the
+    // exposure per band) beats the compressive snapshot
+    let bright = cell(1e6, 0.0);
+    assert_eq!(bright["winner"], "filter-wheel", "{bright}");
+    assert!(out.join("regime.csv").exists());
+}
