@@ -79,6 +79,9 @@ pub enum Command {
     /// the Radon transform of an image and reconstructions from a sinogram.
     #[command(subcommand)]
     Tomography(crate::commands::tomography::TomographyCommand),
+    /// Coded aperture snapshot spectral imaging: simulate, reconstruct, compare.
+    #[command(subcommand)]
+    Cassi(crate::commands::cassi::CassiCommand),
 }
 
 /// `aperture dof`.

@@ -69,6 +69,7 @@ __all__ = [
     "edof",
     "sweep",
     "tomography",
+    "cassi",
     "__version__",
 ]
 
@@ -170,4 +171,4 @@ def report(
     return Result(json.loads(text))
 
 
-from . import edof, multiaperture, sweep, tomography  # noqa: E402  (submodules use the names above)
+from . import cassi, edof, multiaperture, sweep, tomography  # noqa: E402  (submodules use the names above)

@@ -19,10 +19,12 @@
 //! - [`studies`] — multiaperture analysis and capture, the EDOF study, the report.
 //! - [`progress`] — progress bars when asked.
 //! - [`tomography`] — `radon`, `iradon` and the reconstructions of `aperture.tomography`.
+//! - [`cassi`] — CASSI simulation and reconstruction, with a Python denoiser hook.
 
 #[cfg(not(target_env = "msvc"))]
 pub mod allocator;
 pub mod arrays;
+pub mod cassi;
 pub mod design;
 pub mod errors;
 pub mod optics;
@@ -65,5 +67,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(tomography::radon, m)?)?;
     m.add_function(wrap_pyfunction!(tomography::iradon, m)?)?;
     m.add_function(wrap_pyfunction!(tomography::reconstruct_native, m)?)?;
+    m.add_function(wrap_pyfunction!(cassi::cassi_simulate_native, m)?)?;
+    m.add_function(wrap_pyfunction!(cassi::cassi_reconstruct_native, m)?)?;
     Ok(())
 }

@@ -1,5 +1,6 @@
 //! One file per command; `run` dispatches.
 
+pub(crate) mod cassi;
 mod characterise;
 mod dof;
 pub(crate) mod edof;
@@ -33,6 +34,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Edof(a) => edof::run(&a, cli.quiet),
         Command::Validate(a) => validate::run(&a),
         Command::Sweep(c) => sweep::run(c, cli.quiet),
+        Command::Cassi(c) => cassi::run(&c),
         Command::Init(a) => init::run(&a),
         Command::Multiaperture(crate::cli::MultiapertureCommand::Analyze(a)) => {
             multiaperture::analyze(&a)

@@ -45,3 +45,4 @@ pub mod tomography;
 
 pub use error::{WorkflowError, WorkflowResult};
 pub use progress::{Progress, Silent};
+pub mod cassi;
