@@ -11,6 +11,9 @@ pub fn run(a: &ValidateArgs) -> Result<()> {
         path: a.design.display().to_string(),
         reason: e.to_string(),
     })?;
+    if aperture_io::lens::is_lens_design(&text) {
+        return lens(a);
+    }
     if text.lines().any(|l| l.trim() == "[multiaperture]") {
         let d = aperture_io::multiaperture::load(&a.design)?;
         let s = &d.system;
@@ -68,6 +71,39 @@ pub fn run(a: &ValidateArgs) -> Result<()> {
             ""
         },
         study_pixels
+    );
+    Ok(())
+}
+
+/// A lens design: the prescription, its first-order data, any warnings.
+fn lens(a: &ValidateArgs) -> Result<()> {
+    let d = aperture_io::lens::load(&a.design)?;
+    let l = &d.lens;
+    let fo = aperture_lens::paraxial::first_order(l, l.primary_wavelength_nm)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", a.design.display()))?;
+    let mut warnings: Vec<String> = aperture_lens::paraxial::aperture_warnings(l, &fo)
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+    for w in &l.wavelengths_nm {
+        warnings.extend(l.indices(*w).1.iter().map(ToString::to_string));
+    }
+    for w in &warnings {
+        eprintln!("warning: {}: {w}", a.design.display());
+    }
+    crate::say!(
+        "{}: OK (lens: {} surfaces, EFL {:.5} mm, f/{:.4}, {} field(s), {} wavelength(s){})",
+        a.design.display(),
+        l.surfaces.len(),
+        fo.efl_mm,
+        fo.f_number,
+        l.field_angles_deg.len(),
+        l.wavelengths_nm.len(),
+        if warnings.is_empty() {
+            String::new()
+        } else {
+            format!(", {} warning(s)", warnings.len())
+        }
     );
     Ok(())
 }

@@ -13,6 +13,7 @@ pub mod design;
 pub mod edof;
 pub mod error;
 pub mod images;
+pub mod lens;
 pub mod multiaperture;
 mod schema;
 

@@ -63,6 +63,12 @@ mod tests {
     }
 
     #[test]
+    fn uniform_keeps_the_points_on_the_rim() {
+        // n = 3: the centre and the four points (±1, 0), (0, ±1) on the circle
+        assert_eq!(Sampling::Uniform(3).points().len(), 5);
+    }
+
+    #[test]
     fn hexapolar_counts_and_radii() {
         let p = Sampling::Hexapolar(6).points();
         assert_eq!(p.len(), 1 + 3 * 6 * 7);

@@ -117,3 +117,40 @@ pub fn fit_exponent(x: &[f64], y: &[f64]) -> Option<f64> {
     let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
     (pts.len() >= 2 && sxx > 0.0).then(|| sxy / sxx)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(n: f64, rms: f64, airy: f64) -> ScalePoint {
+        ScalePoint {
+            scale: 1.0,
+            f_number: n,
+            rms_best_um: rms,
+            airy_radius_um: airy,
+            strehl: 1.0,
+        }
+    }
+
+    /// rms = a·N⁻³ and airy = b·N cross at N* = (a/b)^(1/4); the ratio is a
+    /// power law, so the log–log interpolation is exact.
+    #[test]
+    fn crossover_of_power_laws_is_exact() {
+        let (a, b) = (2000.0, 0.7);
+        let pts: Vec<ScalePoint> = [12.0, 3.0, 5.0, 8.0, 20.0]
+            .iter()
+            .map(|&n: &f64| point(n, a * n.powi(-3), b * n))
+            .collect();
+        let want = (a / b).powf(0.25);
+        assert!((crossover_f_number(&pts).unwrap() / want - 1.0).abs() < 1e-12);
+        assert_eq!(crossover_f_number(&pts[..1]), None);
+    }
+
+    #[test]
+    fn exponent_of_a_power_law() {
+        let x = [1.0, 2.0, 5.0, 9.0];
+        let y: Vec<f64> = x.iter().map(|v: &f64| 3.0 * v.powf(0.3)).collect();
+        assert!((fit_exponent(&x, &y).unwrap() - 0.3).abs() < 1e-12);
+        assert_eq!(fit_exponent(&[1.0, 1.0], &[2.0, 3.0]), None);
+    }
+}
