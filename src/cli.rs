@@ -71,6 +71,17 @@ pub enum Command {
     ///
     /// Example: aperture validate examples/cubic_f2.toml
     Validate(ValidateArgs),
+    /// Trace a lens prescription: first order, Seidel sums, real-ray spots
+    /// and fans, the exit-pupil wavefront and its PSF/MTF.
+    ///
+    /// Example: aperture lens examples/cooke_triplet.toml --out lens-out
+    Lens(LensArgs),
+    /// Brady's lens-scale law: best-focus spot and Strehl of a lens scaled
+    /// by s at f-number N, the crossover N* against the Airy radius and its
+    /// exponent against Lohmann's 1/3.
+    ///
+    /// Example: aperture lens-scale examples/singlet_lac9.toml --scales 1,4,16,64 --f-numbers 4,6,8,12,16,24
+    LensScale(LensScaleArgs),
 }
 
 /// `aperture dof`.
@@ -342,6 +353,54 @@ pub struct EdofArgs {
     #[arg(long, default_value = "edof-out")]
     pub out: PathBuf,
     /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `aperture lens`.
+#[derive(Debug, Args)]
+pub struct LensArgs {
+    /// Lens design file (TOML with [lens] and [[lens.surface]]).
+    pub design: PathBuf,
+    /// Samples across the pupil diameter for the spots (hexapolar: rays/2 rings).
+    #[arg(long, default_value_t = 128)]
+    pub rays: usize,
+    /// Pupil sampling of the spots.
+    #[arg(long, value_enum, default_value = "uniform")]
+    pub sampling: aperture_workflows::lens::PupilSampling,
+    /// Samples across the OPD map and the FFT pupil.
+    #[arg(long, default_value_t = 128)]
+    pub opd_samples: usize,
+    /// Output folder.
+    #[arg(long, default_value = "lens-out")]
+    pub out: PathBuf,
+    /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `aperture lens-scale`.
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct LensScaleArgs {
+    /// Lens design file (TOML with [lens] and [[lens.surface]]).
+    pub design: PathBuf,
+    /// Scale factors s, comma separated.
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub scales: Vec<f64>,
+    /// f-numbers N, comma separated.
+    #[arg(long, value_delimiter = ',', required = true)]
+    pub f_numbers: Vec<f64>,
+    /// Field angle, degrees.
+    #[arg(long, default_value_t = 0.0)]
+    pub field_deg: f64,
+    /// Uniform samples across the pupil for the spot.
+    #[arg(long, default_value_t = 128)]
+    pub rays: usize,
+    /// Output folder (summary.json, lens_scale.csv, lens_scale.svg).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print the result as JSON on stdout.
     #[arg(long)]
     pub json: bool,
 }

@@ -4,6 +4,7 @@ mod characterise;
 mod dof;
 pub(crate) mod edof;
 mod init;
+mod lens;
 pub(crate) mod multiaperture;
 mod psf;
 mod report;
@@ -41,6 +42,8 @@ pub fn run(cli: Cli) -> Result<()> {
             characterise::run(&a)
         }
         Command::Superres(a) => superres::superres_cmd(&a),
+        Command::Lens(a) => lens::run(&a),
+        Command::LensScale(a) => lens::scale(&a),
         Command::Completions(a) => {
             use clap::CommandFactory;
             let mut cmd = Cli::command();

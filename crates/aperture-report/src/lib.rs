@@ -16,6 +16,7 @@ pub mod error;
 pub mod html;
 pub mod image_map;
 pub mod legend;
+pub mod lens_plots;
 pub mod page;
 pub mod plots;
 pub mod results;

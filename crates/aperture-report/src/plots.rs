@@ -9,7 +9,7 @@ use std::sync::Once;
 static FONT: Once = Once::new();
 
 /// Registers the bundled font once per process (plotters measures text with it).
-fn ensure_font() {
+pub(crate) fn ensure_font() {
     FONT.call_once(|| {
         let bytes: &'static [u8] = include_bytes!("../fonts/DejaVuSans.ttf");
         // an embedded, known-good font: a failure would only lose text layout

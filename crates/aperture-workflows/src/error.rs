@@ -33,6 +33,9 @@ pub enum WorkflowError {
         /// The value found.
         value: f64,
     },
+    /// An error of a lens prescription or its trace.
+    #[error(transparent)]
+    Lens(#[from] aperture_lens::LensError),
 }
 
 impl WorkflowError {

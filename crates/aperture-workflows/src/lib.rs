@@ -25,6 +25,8 @@
 //! - [`tombo`]: the TOMBO lenslet array as a simulation design, and its capture.
 //! - [`superres`]: register → reconstruct several low-resolution frames into one image.
 //! - [`characterise`]: the measurement matrix of a lenslet array, its SVD and truncated-SVD reconstructions.
+//! - [`lens`]: a traced lens prescription: first order, Seidel, spots, fans, OPD → PSF/MTF.
+//! - [`lens_scale`]: Brady's lens-scale law: best-focus spot and Strehl against scale and f-number.
 #![deny(missing_docs)]
 
 pub mod characterise;
@@ -32,6 +34,8 @@ pub mod design_summary;
 pub mod dof;
 pub mod edof;
 pub mod error;
+pub mod lens;
+pub mod lens_scale;
 pub mod multiaperture;
 pub mod progress;
 pub mod psf;
