@@ -1,14 +1,15 @@
 //! Real-ray throughput: 1 M rays (a uniform 1128 × 1128 grid cut to the
 //! unit circle, 999,329 rays) through the Cooke triplet at 550 nm, 14° off
 //! axis, traced in parallel to the image plane. Setup (indices, aiming, the
-//! pupil grid) is not timed; the trace and the collection of results are.
+//! pupil grid) is not timed; the trace and the collection of results are
+//! (`_into`: into a reused buffer, without the 80 MB allocation).
 
 use aperture_lens::glass::Material;
 use aperture_lens::launch::Launcher;
 use aperture_lens::paraxial::first_order;
 use aperture_lens::prescription::{Lens, LensSpec, Object, SurfaceSpec};
 use aperture_lens::sampling::Sampling;
-use aperture_lens::spot::trace_points;
+use aperture_lens::spot::{trace_points, trace_points_into};
 use aperture_lens::trace::Tracer;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
@@ -51,6 +52,10 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("cooke_1M_rays", |b| {
         b.iter(|| black_box(trace_points(&tracer, &launcher, black_box(&pupil))).len())
+    });
+    let mut out = trace_points(&tracer, &launcher, &pupil);
+    g.bench_function("cooke_1M_rays_into", |b| {
+        b.iter(|| trace_points_into(&tracer, &launcher, black_box(&pupil), black_box(&mut out)))
     });
     g.finish();
 }

@@ -79,6 +79,31 @@ pub fn trace_points(tracer: &Tracer, launcher: &Launcher, pupil: &[[f64; 2]]) ->
         .collect()
 }
 
+/// As [`trace_points`], into a caller's buffer (`out.len()` must equal
+/// `pupil.len()`): no allocation at all, for repeated traces.
+///
+/// # Panics
+/// If the lengths differ (a programmer's contract).
+pub fn trace_points_into(
+    tracer: &Tracer,
+    launcher: &Launcher,
+    pupil: &[[f64; 2]],
+    out: &mut [ImageRay],
+) {
+    assert_eq!(pupil.len(), out.len(), "one output per pupil point");
+    out.par_iter_mut()
+        .zip(pupil.par_iter())
+        .for_each(|(o, &[px, py])| {
+            let mut ray = launcher.ray(px, py);
+            let status = tracer.trace(&mut ray);
+            *o = ImageRay {
+                pupil: [px, py],
+                ray,
+                status,
+            };
+        });
+}
+
 fn count(rays: &[ImageRay]) -> RayCounts {
     let mut c = RayCounts {
         traced: rays.len(),
