@@ -169,6 +169,17 @@ pub struct OpdSummary {
     pub tilt_removed: bool,
 }
 
+/// One plane of the through-focus scan.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct FocusRow {
+    /// Focus shift from the image plane, mm (+ away from the lens).
+    pub shift_mm: f64,
+    /// RMS spot radius about the centroid, µm.
+    pub rms_um: f64,
+    /// Strehl ratio from the OPD referred to the chief ray at that plane.
+    pub strehl: f64,
+}
+
 /// `summary.json` of `aperture lens`.
 #[derive(Debug, Clone, Serialize)]
 pub struct LensSummary {
@@ -202,6 +213,9 @@ pub struct LensSummary {
     pub airy_radius_um: f64,
     /// The wavefront.
     pub opd: OpdSummary,
+    /// Through focus, first field at the primary wavelength: 21 planes over
+    /// the best focus ± 4λN².
+    pub through_focus: Vec<FocusRow>,
     /// Warnings (wavelength ranges, apertures, lost rays).
     pub warnings: Vec<String>,
 }
@@ -321,6 +335,7 @@ pub fn run(spec: &LensSpec) -> WorkflowResult<LensResult> {
         .map(|&f| ray_fan(lens, &fo, f, lam, 41))
         .collect::<Result<Vec<_>, _>>()?;
     let layout_rays = layout_rays(lens, &fo)?;
+    let through_focus = focus_scan(lens, &fo, &pupil)?;
     let (opd, opd_waves, psf) = wavefront(spec, &fo)?;
     let mtf = mtf_of_psf(&psf);
     let sl = mtf.slices();
@@ -373,6 +388,7 @@ pub fn run(spec: &LensSpec) -> WorkflowResult<LensResult> {
             psf_strehl: sig(psf.strehl),
             ..opd
         },
+        through_focus,
         warnings,
     };
     Ok(LensResult {
@@ -427,6 +443,34 @@ fn layout_rays(
         }
     }
     Ok(out)
+}
+
+/// RMS spot and OPD Strehl over the RMS best focus ± 4λN² (21 planes).
+fn focus_scan(
+    lens: &aperture_lens::prescription::Lens,
+    fo: &FirstOrder,
+    pupil: &[[f64; 2]],
+) -> WorkflowResult<Vec<FocusRow>> {
+    let (field, lam) = (lens.field_angles_deg[0], lens.primary_wavelength_nm);
+    let b = Bundle::trace_with(lens, fo, field, lam, pupil)?;
+    let best = b.spot().best_focus_shift_mm;
+    let half = 4.0 * lam * 1e-6 * fo.f_number * fo.f_number;
+    let shifts: Vec<f64> = (0..21)
+        .map(|k| best - half + 2.0 * half * k as f64 / 20.0)
+        .collect();
+    let rms = b.through_focus_rms_um(&shifts);
+    shifts
+        .iter()
+        .zip(rms)
+        .map(|(&dz, r)| {
+            let m = opd_map(lens, fo, field, lam, 64, dz)?;
+            Ok(FocusRow {
+                shift_mm: sig(dz),
+                rms_um: sig(r),
+                strehl: sig(m.strehl()),
+            })
+        })
+        .collect()
 }
 
 /// The OPD of the first field at the primary wavelength, and its FFT PSF.
