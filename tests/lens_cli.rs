@@ -53,6 +53,16 @@ fn cooke_triplet_json_and_files() {
     assert_eq!(o["tilt_removed"], false);
     // the FFT PSF's Strehl and the pupil average of exp(i2πW) are one quantity
     assert!((f(&o["strehl"]) - f(&o["psf_strehl"])).abs() < 0.01, "{o}");
+    // through focus: the RMS is least at the closed-form best focus (the middle plane)
+    let tf = v["through_focus"].as_array().unwrap();
+    assert_eq!(tf.len(), 21);
+    let rms: Vec<f64> = tf.iter().map(|p| f(&p["rms_um"])).collect();
+    let least = rms.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert_eq!(rms[10], least);
+    assert!(
+        (rms[10] - f(&spots[1]["rms_best_um"])).abs() < 1e-6 * rms[10],
+        "{rms:?}"
+    );
     for name in [
         "summary.json",
         "opd.npy",

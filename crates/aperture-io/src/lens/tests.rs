@@ -91,6 +91,13 @@ fn every_problem_is_reported_with_key_and_line() {
         .find(|d| d.key == "lens.surface[2].radius")
         .unwrap();
     assert_eq!(typo.suggestion(), Some("radius_mm"));
+    // without its stop the file has one more problem, reported with the others
+    let e = parse(&t.replace("stop = true\n", ""), "x").unwrap_err();
+    assert!(e.iter().any(|d| d.key == "lens.surface.stop"), "{e:?}");
+    assert!(
+        e.iter().any(|d| d.key == "lens.surface[3].material"),
+        "{e:?}"
+    );
 }
 
 #[test]
