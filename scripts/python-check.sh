@@ -2,7 +2,7 @@
 # The Python package, as a newcomer installs it: a fresh virtualenv,
 # `pip install ./python` (maturin is fetched as the PEP 517 build backend),
 # the README's acceptance line, then the pytest suite (python/tests) with the
-# cross-check peers (scikit-image, scipy, prysm) installed beside it, as test
+# cross-check peers (scikit-image, scipy, prysm, optiland) installed beside it, as test
 # oracles only. pytest's exit code 5 (no tests collected) counts as a failure.
 #
 # Usage: scripts/python-check.sh          (venv in a temporary folder)
@@ -24,7 +24,7 @@ echo "strehl = $strehl"
 [ "$strehl" = "1.0" ] || { echo "python-check: expected 1.0" >&2; exit 1; }
 echo "== test oracles"
 # prysm 0.21 imports pkg_resources, which setuptools 81 removed
-"$py" -m pip install -q pytest scikit-image scipy prysm "setuptools<81"
+"$py" -m pip install -q pytest scikit-image scipy prysm "setuptools<81" "optiland==0.6.3"
 echo "== pytest python/tests"
 set +e
 APERTURE_REQUIRE_PEERS=1 "$py" -m pytest -q python/tests

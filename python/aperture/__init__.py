@@ -65,6 +65,7 @@ __all__ = [
     "report",
     "multiaperture",
     "edof",
+    "lens",
     "__version__",
 ]
 
@@ -167,3 +168,4 @@ def report(
 
 
 from . import edof, multiaperture  # noqa: E402  (submodules use the names above)
+from . import lens  # noqa: E402

@@ -18,12 +18,14 @@
 //! - [`superres`] — `register`, superresolution.
 //! - [`studies`] — multiaperture analysis and capture, the EDOF study, the report.
 //! - [`progress`] — progress bars when asked.
+//! - [`lens`] — real lenses: `lens.trace`, `lens.scale`.
 
 #[cfg(not(target_env = "msvc"))]
 pub mod allocator;
 pub mod arrays;
 pub mod design;
 pub mod errors;
+pub mod lens;
 pub mod optics;
 pub mod progress;
 pub mod restore;
@@ -54,5 +56,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(studies::simulate_native, m)?)?;
     m.add_function(wrap_pyfunction!(studies::edof_native, m)?)?;
     m.add_function(wrap_pyfunction!(studies::report_native, m)?)?;
+    m.add_function(wrap_pyfunction!(lens::lens_trace_native, m)?)?;
+    m.add_function(wrap_pyfunction!(lens::lens_scale_native, m)?)?;
     Ok(())
 }

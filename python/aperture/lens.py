@@ -1,0 +1,69 @@
+"""Real lenses: sequential ray tracing, Seidel sums, spots, the wavefront at
+the exit pupil and Brady's lens-scale law (Optical Imaging and
+Spectroscopy, §10.4.1, Figs. 10.23–10.24).
+
+A lens design is a TOML file (or its text) with a ``[lens]`` section and
+one ``[[lens.surface]]`` table per surface; see docs/design-file.md.
+"""
+
+from __future__ import annotations
+
+import os
+from os import PathLike
+from pathlib import Path
+import json
+
+from . import _native
+from ._result import Result, table
+
+
+def _text(design) -> tuple[str, str]:
+    """(TOML text, default name) of a path or of TOML text."""
+    if isinstance(design, PathLike) or (isinstance(design, str) and "\n" not in design and "[lens]" not in design):
+        p = Path(os.fspath(design))
+        return p.read_text(encoding="utf-8"), p.stem
+    if isinstance(design, str):
+        return design, "lens"
+    raise TypeError(f"design must be a path or TOML text, not {type(design).__name__}")
+
+
+def trace(design, rays: int = 128, sampling: str = "uniform", opd_samples: int = 128) -> Result:
+    """Traces a lens design (``aperture lens``).
+
+    Returns a :class:`aperture.Result` with the fields of summary.json
+    (``.efl_mm``, ``.f_number``, ``.seidel`` with ``S1``…``S5`` and
+    ``per_surface``, ``.wavefront_waves`` (``W040``…``W311``), ``.spots``
+    (a list of dicts with ``field_deg``, ``wavelength_nm``, ``rms_um``,
+    ``geo_um``, ``rms_chief_um``, ``rays``…), ``.airy_radius_um``,
+    ``.opd``), the arrays ``.opd_waves`` (n × n, waves, 0 outside the pupil)
+    and ``.psf`` (unit sum), and the table ``.mtf``.
+
+    ``rays`` is the number of samples across the pupil (hexapolar:
+    ``rays // 2`` rings).
+
+    Example:
+        >>> r = aperture.lens.trace("examples/cooke_triplet.toml")
+        >>> round(r.efl_mm, 3)
+        49.9998
+    """
+    text, name = _text(design)
+    summary, opd, psf, mtf = _native.lens_trace_native(text, name, rays, sampling, opd_samples)
+    return Result(json.loads(summary), opd_waves=opd, psf=psf, mtf=table(mtf))
+
+
+def scale(design, scales, f_numbers, field_deg: float = 0.0, rays: int = 128) -> Result:
+    """Brady's lens-scale law (``aperture lens-scale``): the lens scaled by
+    each s and stopped to each N; best-focus RMS spot, Airy radius and
+    Strehl per point (``.rows``), the crossover f-number per scale
+    (``.crossover``) and the fitted exponent of N* ∝ s^p (``.exponent``,
+    against ``.lohmann_exponent`` = 1/3).
+
+    Example:
+        >>> s = aperture.lens.scale("examples/singlet_lac9.toml", [1, 4, 16], [4, 8, 16])
+        >>> s.exponent
+    """
+    text, name = _text(design)
+    summary = _native.lens_scale_native(
+        text, name, [float(x) for x in scales], [float(x) for x in f_numbers], float(field_deg), int(rays)
+    )
+    return Result(json.loads(summary))

@@ -1,0 +1,98 @@
+"""aperture.lens against optiland 0.6.3 on the Cooke triplet (its sample
+``CookeTriplet`` is the prescription of examples/cooke_triplet.toml), and
+the lens-scale law against third-order theory."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+import aperture
+from conftest import EXAMPLES, peer
+
+COOKE = EXAMPLES / "cooke_triplet.toml"
+
+
+@pytest.fixture(scope="module")
+def optiland_cooke():
+    peer("optiland")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        from optiland.samples.objectives import CookeTriplet
+
+        return CookeTriplet()
+
+
+@pytest.fixture(scope="module")
+def traced():
+    return aperture.lens.trace(COOKE, sampling="hexapolar", rays=12)
+
+
+def test_first_order_matches_optiland(traced, optiland_cooke):
+    p = optiland_cooke.paraxial
+    assert traced.efl_mm == pytest.approx(float(p.f2()), rel=1e-9)
+    assert traced.f_number == pytest.approx(float(p.FNO()), rel=1e-9)
+    assert traced.entrance_pupil["position_mm"] == pytest.approx(float(p.EPL()), rel=1e-9)
+    # optiland gives the exit pupil from the image plane, aperture from the last vertex
+    xp_from_image = traced.exit_pupil["position_mm"] - traced.image_distance_mm
+    assert xp_from_image == pytest.approx(float(p.XPL()), rel=1e-9)
+
+
+def test_on_axis_hexapolar_spots_match_optiland(traced, optiland_cooke):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        from optiland.analysis import SpotDiagram
+
+        rms_mm = SpotDiagram(optiland_cooke, num_rings=6, distribution="hexapolar").rms_spot_radius()
+    ours = [s for s in traced.spots if s["field_deg"] == 0.0]
+    assert [s["wavelength_nm"] for s in ours] == [480.0, 550.0, 650.0]
+    for s, theirs in zip(ours, rms_mm[0]):
+        assert s["rays"] == 127
+        assert s["rms_chief_um"] == pytest.approx(float(theirs) * 1e3, rel=1e-6)
+
+
+def test_off_axis_chief_ray_is_stop_aimed(traced, optiland_cooke):
+    """optiland launches the chief ray at the paraxial pupil centre; aperture
+    aims it at the stop centre. optiland's chief ray is then one of
+    aperture's rays (the pupil point shifted back by the aim offset), so it
+    lands inside aperture's spot, apart from its chief ray (measured at
+    550 nm: 0.30 µm at 14°, 2.5 µm at 20°), not on it."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        from optiland.analysis import SpotDiagram
+
+        data = SpotDiagram(optiland_cooke, num_rings=6, distribution="hexapolar").data
+    for k, field in ((1, 14.0), (2, 20.0)):
+        ours = next(s for s in traced.spots if s["field_deg"] == field and s["wavelength_nm"] == 550.0)
+        theirs = float(np.asarray(data[k][1].y)[0])
+        gap_um = abs(ours["chief_height_mm"] - theirs) * 1e3
+        assert 1e-3 < gap_um < ours["geo_chief_um"], (field, gap_um)
+
+
+def test_arrays_and_seidel():
+    r = aperture.lens.trace(COOKE, opd_samples=64)
+    assert r.opd_waves.shape == (64, 64) and r.opd_waves.dtype == np.float64
+    assert np.isfinite(r.opd_waves).all() and np.isfinite(r.psf).all()
+    assert r.psf.sum() == pytest.approx(1.0, abs=1e-6)
+    assert r.mtf["mtf_radial"][0] == pytest.approx(1.0)
+    s = r.seidel
+    for key, want in zip(("S1", "S2", "S3", "S4", "S5"), (0.00696, -0.00123, -0.00891, 0.02572, -0.00186)):
+        assert s[key] == pytest.approx(want, abs=2e-5)
+    assert r.wavefront_waves["W040"] == pytest.approx(s["S1"] / (8 * 550e-6), rel=1e-9)
+
+
+def test_lens_scale_exponent_is_one_quarter():
+    s = aperture.lens.scale(EXAMPLES / "singlet_lac9.toml", [1, 4, 16, 64], [4, 6, 8, 12, 16, 24, 32])
+    assert len(s.rows) == 28
+    assert s.exponent == pytest.approx(0.25, abs=0.03)
+    assert s.lohmann_exponent == pytest.approx(1 / 3)
+
+
+def test_bad_lens_is_a_value_error():
+    text = COOKE.read_text().replace('"F2"', '"F3"')
+    with pytest.raises(ValueError, match="unknown glass"):
+        aperture.lens.trace(text)
+    with pytest.raises(ValueError, match="sampling"):
+        aperture.lens.trace(COOKE, sampling="random")
