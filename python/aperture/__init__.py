@@ -70,6 +70,7 @@ __all__ = [
     "sweep",
     "tomography",
     "cassi",
+    "lens",
     "__version__",
 ]
 
@@ -171,4 +172,4 @@ def report(
     return Result(json.loads(text))
 
 
-from . import cassi, edof, multiaperture, sweep, tomography  # noqa: E402  (submodules use the names above)
+from . import cassi, edof, lens, multiaperture, sweep, tomography  # noqa: E402  (submodules use the names above)

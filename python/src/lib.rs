@@ -20,6 +20,7 @@
 //! - [`progress`] — progress bars when asked.
 //! - [`tomography`] — `radon`, `iradon` and the reconstructions of `aperture.tomography`.
 //! - [`cassi`] — CASSI simulation and reconstruction, with a Python denoiser hook.
+//! - [`lens`] — real lenses: `lens.trace`, `lens.scale`.
 
 #[cfg(not(target_env = "msvc"))]
 pub mod allocator;
@@ -27,6 +28,7 @@ pub mod arrays;
 pub mod cassi;
 pub mod design;
 pub mod errors;
+pub mod lens;
 pub mod optics;
 pub mod progress;
 pub mod restore;
@@ -69,5 +71,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(tomography::reconstruct_native, m)?)?;
     m.add_function(wrap_pyfunction!(cassi::cassi_simulate_native, m)?)?;
     m.add_function(wrap_pyfunction!(cassi::cassi_reconstruct_native, m)?)?;
+    m.add_function(wrap_pyfunction!(lens::lens_trace_native, m)?)?;
+    m.add_function(wrap_pyfunction!(lens::lens_scale_native, m)?)?;
     Ok(())
 }

@@ -26,6 +26,8 @@
 //! - [`superres`]: register → reconstruct several low-resolution frames into one image.
 //! - [`characterise`]: the measurement matrix of a lenslet array, its SVD and truncated-SVD reconstructions.
 //! - [`tomography`]: parallel-beam projection tomography (Radon transform, FBP, SART, SIRT, CGLS, TV).
+//! - [`lens`]: a traced lens prescription: first order, Seidel, spots, fans, OPD → PSF/MTF.
+//! - [`lens_scale`]: Brady's lens-scale law: best-focus spot and Strehl against scale and f-number.
 #![deny(missing_docs)]
 
 pub mod characterise;
@@ -33,6 +35,8 @@ pub mod design_summary;
 pub mod dof;
 pub mod edof;
 pub mod error;
+pub mod lens;
+pub mod lens_scale;
 pub mod multiaperture;
 pub mod progress;
 pub mod psf;
