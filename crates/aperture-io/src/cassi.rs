@@ -204,15 +204,7 @@ impl CassiDesign {
 /// # Errors
 /// [`IoError::Read`] when unreadable, [`IoError::Design`] with every problem otherwise.
 pub fn load(path: &Path) -> Result<CassiDesign, IoError> {
-    let text = std::fs::read_to_string(path).map_err(|e| IoError::Read {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    })?;
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "cassi".into());
-    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let (text, base, stem) = crate::design::read_text(path)?;
     parse(&text, &stem, &base).map_err(|problems| IoError::Design {
         path: path.display().to_string(),
         problems,

@@ -84,14 +84,7 @@ pub fn is_lens_design(text: &str) -> bool {
 /// # Errors
 /// [`IoError::Read`] when unreadable, [`IoError::Design`] with every problem otherwise.
 pub fn load(path: &Path) -> Result<LensDesign, IoError> {
-    let text = std::fs::read_to_string(path).map_err(|e| IoError::Read {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    })?;
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "lens".into());
+    let (text, _, stem) = crate::design::read_text(path)?;
     parse(&text, &stem).map_err(|problems| IoError::Design {
         path: path.display().to_string(),
         problems,
