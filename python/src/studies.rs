@@ -8,8 +8,7 @@ use crate::arrays::{image, out2, out3, AnyArray};
 use crate::design::PyDesign;
 use crate::errors::{compute, invalid, Failure};
 use crate::progress::Bar;
-use aperture::imaging::centre_crop;
-use aperture_workflows::edof::{check_scene, study_pixels, EdofSpec, Target};
+use aperture_workflows::edof::{check_scene, study_pixels, EdofSpec};
 use aperture_workflows::multiaperture::{analyze as analyze_array, AnalysisSpec};
 use aperture_workflows::tombo::{
     depth_map, simulate, DepthSpec, FixedPatternSpec, LensletGeometry, SimulateSpec,
@@ -136,32 +135,6 @@ pub fn simulate_native(
 
 /// The EDOF scene when none is given: the `[edof]` scene file (luminance,
 /// centre-cropped to `scene_size`) or its generated target.
-fn default_scene(d: &aperture_io::design::Design, sample_m: f64) -> Result<Array2<f64>, Failure> {
-    let settings = d.edof.clone().unwrap_or_default();
-    if let Some(path) = &settings.scene {
-        let img = aperture_io::images::read_gray(path)?;
-        let (r, c) = img.dim();
-        let side = settings.scene_size.unwrap_or(r.min(c));
-        if side > r || side > c {
-            return Err(invalid(
-                "edof.scene_size",
-                side,
-                &format!(
-                    "larger than the scene {} ({r}×{c}); use at most {}",
-                    path.display(),
-                    r.min(c)
-                ),
-            ));
-        }
-        let (crop, _) = centre_crop(&img, side, side);
-        check_scene(&crop, &path.display().to_string())?;
-        return Ok(crop);
-    }
-    let target: Target = settings.target.parse()?;
-    Ok(target.render(settings.scene_size.unwrap_or(256), sample_m)?)
-}
-
-/// Native `edof.study`: the summary JSON.
 #[pyfunction]
 #[pyo3(signature = (design, scene=None, depth=None, progress=false))]
 pub fn edof_native(
@@ -175,14 +148,14 @@ pub fn edof_native(
     let scene = scene.map(|s| image("scene", &s)).transpose()?;
     let depth = depth.map(|z| depth_array(&z)).transpose()?;
     compute(py, move || {
-        let sys = &d.system;
-        let sample_m = sys.spectrum.reference_m * sys.f_number / study_pixels(sys)?.0;
+        // the study's pixel model must exist before any scene is read
+        study_pixels(&d.system)?;
         let scene = match scene {
             Some(s) => {
                 check_scene(&s, "scene")?;
                 s
             }
-            None => default_scene(&d, sample_m)?,
+            None => aperture_sweep::scene::edof_scene(&d)?,
         };
         let depth = depth
             .map(|z| aperture::imaging::depth::DepthMap::new("depth", z).map_err(Failure::from))
