@@ -128,48 +128,246 @@ impl Sample {
     }
 }
 
-/// Calls `f(detector, sample)` for every sample of the rotated grid of one
-/// angle `(cos θ, sin θ)` on an `n×n` image: `row_in = m − s·t + c·u`,
-/// `col_in = m + c·t + s·u` (`t = d − m`, `u = r − m`). The loop order is
-/// chosen so that the inner loop walks along the image rows (cache
-/// friendly): over the detectors when `|cos θ| ≥ |sin θ|`, along the ray
-/// otherwise.
-#[inline(always)]
-fn for_each_sample(n: usize, (c, s): (f64, f64), mut f: impl FnMut(usize, Sample)) {
-    let m = (n / 2) as f64;
-    if c.abs() >= s.abs() {
-        for r in 0..n {
-            let u = r as f64 - m;
-            // row_in = a_r − s·d, col_in = a_c + c·d
-            let (a_r, a_c) = (m + s * m + c * u, m - c * m + s * u);
-            let (lo_r, hi_r) = clip_range(a_r, -s, n);
-            let (lo_c, hi_c) = clip_range(a_c, c, n);
-            for d in lo_r.max(lo_c)..hi_r.min(hi_c) {
-                f(d, Sample::at(a_r - s * d as f64, a_c + c * d as f64));
-            }
-        }
-    } else {
-        for d in 0..n {
-            let t = d as f64 - m;
-            // row_in = a_r + c·r, col_in = a_c + s·r
-            let (a_r, a_c) = (m - s * t - c * m, m + c * t - s * m);
-            let (lo_r, hi_r) = clip_range(a_r, c, n);
-            let (lo_c, hi_c) = clip_range(a_c, s, n);
-            for r in lo_r.max(lo_c)..hi_r.min(hi_c) {
-                f(d, Sample::at(a_r + c * r as f64, a_c + s * r as f64));
-            }
-        }
+/// One line of samples of the rotated grid: sample `j` of the line sits at
+/// `(row, col) = (a_r + b_r·j, a_c + b_c·j)`; `dest` is the detector of
+/// every sample (a line along a ray) or `None` when sample `j` belongs to
+/// detector `j` (a line across the rays).
+struct Line {
+    a_r: f64,
+    b_r: f64,
+    a_c: f64,
+    b_c: f64,
+    dest: Option<usize>,
+    /// Samples with at least one neighbour inside the image.
+    all: (usize, usize),
+    /// Samples with all four neighbours inside (`row, col ∈ [0, n − 1)`).
+    interior: (usize, usize),
+}
+
+impl Line {
+    #[inline(always)]
+    fn sample(&self, j: usize) -> Sample {
+        Sample::at(
+            self.a_r + self.b_r * j as f64,
+            self.a_c + self.b_c * j as f64,
+        )
+    }
+
+    /// The bilinear interpolant of `image` at interior sample `j`.
+    #[inline(always)]
+    fn interior_value(&self, image: &[f64], n: usize, j: usize) -> f64 {
+        let (row, col) = (
+            self.a_r + self.b_r * j as f64,
+            self.a_c + self.b_c * j as f64,
+        );
+        // both ≥ 0 on the interior span, so truncation is the floor
+        let (ri, ci) = (row as usize, col as usize);
+        let (fr, fc) = (row - ri as f64, col - ci as f64);
+        let p = ri * n + ci;
+        let (top, bottom) = (&image[p..p + 2], &image[p + n..p + n + 2]);
+        let w = [
+            (1.0 - fr) * (1.0 - fc),
+            (1.0 - fr) * fc,
+            fr * (1.0 - fc),
+            fr * fc,
+        ];
+        (w[0] * top[0] + w[1] * top[1]) + (w[2] * bottom[0] + w[3] * bottom[1])
+    }
+
+    /// Adds `g` times the bilinear weights of interior sample `j` to `image`.
+    #[inline(always)]
+    fn interior_spread(&self, image: &mut [f64], n: usize, j: usize, g: f64) {
+        let (row, col) = (
+            self.a_r + self.b_r * j as f64,
+            self.a_c + self.b_c * j as f64,
+        );
+        let (ri, ci) = (row as usize, col as usize);
+        let (fr, fc) = (row - ri as f64, col - ci as f64);
+        let p = ri * n + ci;
+        let top = &mut image[p..p + 2];
+        top[0] += (1.0 - fr) * (1.0 - fc) * g;
+        top[1] += (1.0 - fr) * fc * g;
+        let bottom = &mut image[p + n..p + n + 2];
+        bottom[0] += fr * (1.0 - fc) * g;
+        bottom[1] += fr * fc * g;
+    }
+
+    /// The edge samples (some neighbour outside the image), in order.
+    fn edges(&self) -> impl Iterator<Item = usize> {
+        (self.all.0..self.interior.0).chain(self.interior.1.max(self.interior.0)..self.all.1)
     }
 }
 
+/// The exact span `lo'..hi'` of `j ∈ lo..hi` where `a + b·j ∈ [0, limit)`
+/// (an interval, the coordinate being linear in `j`): estimated in closed
+/// form, then moved sample by sample to the exact ends.
+fn exact_span(a: f64, b: f64, limit: usize, (lo, hi): (usize, usize)) -> (usize, usize) {
+    let inside = |j: usize| {
+        let v = a + b * j as f64;
+        v >= 0.0 && v < limit as f64
+    };
+    // a superset of the span (up to the clamp of its end at `limit`)
+    let (s0, e0) = clip_range(a, b, limit);
+    let mut s = s0.clamp(lo, hi);
+    let mut e = e0.clamp(s, hi);
+    while s < e && !inside(s) {
+        s += 1;
+    }
+    while s > lo && inside(s - 1) {
+        s -= 1;
+    }
+    while e > s && !inside(e - 1) {
+        e -= 1;
+    }
+    while e < hi && inside(e) {
+        e += 1;
+    }
+    (s, e)
+}
+
+/// Calls `f(line)` for every line of samples of the rotated grid of one
+/// angle `(cos θ, sin θ)` on an `n×n` image: `row_in = m − s·t + c·u`,
+/// `col_in = m + c·t + s·u` (`t = d − m`, `u = r − m`). The lines run
+/// along the image rows (cache friendly): across the detectors when
+/// `|cos θ| ≥ |sin θ|`, along the ray otherwise. With `radius =
+/// Some(ρ)`, samples farther than `ρ` from the centre `(m, m)` are left
+/// out (the forward projection of an image that is zero beyond `ρ − √2`).
+fn for_each_line(n: usize, (c, s): (f64, f64), radius: Option<f64>, mut f: impl FnMut(&Line)) {
+    let m = (n / 2) as f64;
+    let nf = n as f64;
+    // the samples within `radius` of the centre: |j − m| ≤ √(ρ² − other²)
+    let disc = |other: f64| -> (usize, usize) {
+        match radius {
+            None => (0, n),
+            Some(rho) if rho * rho < other * other => (0, 0),
+            Some(rho) => {
+                let h = (rho * rho - other * other).sqrt();
+                let lo = (m - h).ceil().max(0.0) as usize;
+                let hi = ((m + h).floor() + 1.0).clamp(0.0, nf) as usize;
+                (lo.min(hi), hi)
+            }
+        }
+    };
+    for outer in 0..n {
+        let o = outer as f64 - m;
+        let (a_r, b_r, a_c, b_c, dest) = if c.abs() >= s.abs() {
+            // outer = r (u = o), j = d: row_in = a_r − s·d, col_in = a_c + c·d
+            (m + s * m + c * o, -s, m - c * m + s * o, c, None)
+        } else {
+            // outer = d (t = o), j = r: row_in = a_r + c·r, col_in = a_c + s·r
+            (m - s * o - c * m, c, m + c * o - s * m, s, Some(outer))
+        };
+        let (lo_d, hi_d) = disc(o);
+        let (lo_r, hi_r) = clip_range(a_r, b_r, n);
+        let (lo_c, hi_c) = clip_range(a_c, b_c, n);
+        let lo = lo_r.max(lo_c).max(lo_d);
+        let hi = hi_r.min(hi_c).min(hi_d).max(lo);
+        let (ir0, ir1) = exact_span(a_r, b_r, n - 1, (lo, hi));
+        let (ic0, ic1) = exact_span(a_c, b_c, n - 1, (lo, hi));
+        let i0 = ir0.max(ic0);
+        let interior = (i0, ir1.min(ic1).max(i0));
+        f(&Line {
+            a_r,
+            b_r,
+            a_c,
+            b_c,
+            dest,
+            all: (lo, hi),
+            interior,
+        });
+    }
+}
+
+/// The largest distance from the centre `(n/2, n/2)` of a non-zero pixel
+/// of the row-major `n×n` image (`None` for an all-zero image).
+fn support_radius(image: &[f64], n: usize) -> Option<f64> {
+    let m = (n / 2) as f64;
+    let mut r2_max: Option<f64> = None;
+    for (i, row) in image.chunks(n).enumerate() {
+        let (first, last) = match (
+            row.iter().position(|&v| v != 0.0),
+            row.iter().rposition(|&v| v != 0.0),
+        ) {
+            (Some(a), Some(b)) => (a, b),
+            _ => continue,
+        };
+        let y = i as f64 - m;
+        let x = (first as f64 - m).abs().max((last as f64 - m).abs());
+        let r2 = x * x + y * y;
+        r2_max = Some(r2_max.map_or(r2, |v| v.max(r2)));
+    }
+    r2_max.map(f64::sqrt)
+}
+
+/// The projection of one angle, accumulated into `p` (`n` detectors).
+fn project_angle(image: &[f64], n: usize, cs: (f64, f64), radius: f64, p: &mut [f64]) {
+    for_each_line(n, cs, Some(radius), |line| match line.dest {
+        None => {
+            let (i0, i1) = line.interior;
+            for (j, pj) in p.iter_mut().enumerate().take(i1).skip(i0) {
+                *pj += line.interior_value(image, n, j);
+            }
+            for j in line.edges() {
+                p[j] += line.sample(j).value(image, n);
+            }
+        }
+        Some(d) => {
+            let (i0, i1) = line.interior;
+            let mut acc = 0.0;
+            for j in line.all.0..i0 {
+                acc += line.sample(j).value(image, n);
+            }
+            for j in i0..i1 {
+                acc += line.interior_value(image, n, j);
+            }
+            for j in i1.max(i0)..line.all.1 {
+                acc += line.sample(j).value(image, n);
+            }
+            p[d] += acc;
+        }
+    });
+}
+
+/// The backprojection of one angle's projection `p`, added to `img`.
+fn backproject_angle(p: &[f64], n: usize, cs: (f64, f64), img: &mut [f64]) {
+    for_each_line(n, cs, None, |line| {
+        let (i0, i1) = line.interior;
+        match line.dest {
+            None => {
+                for (j, &g) in p.iter().enumerate().take(i1).skip(i0) {
+                    line.interior_spread(img, n, j, g);
+                }
+                for j in line.edges() {
+                    line.sample(j).spread(img, n, p[j]);
+                }
+            }
+            Some(d) => {
+                let g = p[d];
+                for j in i0..i1 {
+                    line.interior_spread(img, n, j, g);
+                }
+                for j in line.edges() {
+                    line.sample(j).spread(img, n, g);
+                }
+            }
+        }
+    });
+}
+
 /// The Radon transform of one `n×n` row-major image for all angles, as
-/// projections in angle-major order (`out[a·n + d]`).
+/// projections in angle-major order (`out[a·n + d]`). Samples farther than
+/// `√2` beyond the image's non-zero pixels are skipped: their four
+/// neighbours are all zero, so the sums are unchanged.
 pub fn project(image: &[f64], n: usize, cos_sin: &[(f64, f64)]) -> Vec<f64> {
     assert_eq!(image.len(), n * n, "image length");
     let mut out = vec![0.0; n * cos_sin.len()];
+    let Some(support) = support_radius(image, n) else {
+        return out;
+    };
+    let radius = support + std::f64::consts::SQRT_2 + 1e-9;
     out.par_chunks_mut(n)
         .zip(cos_sin.par_iter())
-        .for_each(|(p, &cs)| for_each_sample(n, cs, |d, smp| p[d] += smp.value(image, n)));
+        .for_each(|(p, &cs)| project_angle(image, n, cs, radius, p));
     out
 }
 
@@ -185,7 +383,7 @@ pub fn backproject(projections: &[f64], n: usize, cos_sin: &[(f64, f64)]) -> Vec
             let mut img = vec![0.0; n * n];
             for (i, &cs) in chunk.iter().enumerate() {
                 let p = &projections[(k * per + i) * n..(k * per + i + 1) * n];
-                for_each_sample(n, cs, |d, smp| smp.spread(&mut img, n, p[d]));
+                backproject_angle(p, n, cs, &mut img);
             }
             img
         })
