@@ -468,6 +468,30 @@ mod tests {
     }
 
     #[test]
+    fn skipping_samples_beyond_the_support_changes_nothing() {
+        // one non-zero pixel anywhere (centre, edge, corner): the projection
+        // with the support skip equals the projection over every sample
+        let n = 24;
+        let angles =
+            Angles::list(pseudo_random(37, 5).iter().map(|v| v * 360.0).collect()).unwrap();
+        let cs = angles.cos_sin();
+        for (i, j) in [(12, 12), (0, 0), (23, 0), (5, 23), (12, 1), (20, 19)] {
+            let mut f = vec![0.0; n * n];
+            f[i * n + j] = 1.0;
+            let skipped = project(&f, n, &cs);
+            for (a, &c) in cs.iter().enumerate() {
+                let mut full = vec![0.0; n];
+                project_angle(&f, n, c, f64::INFINITY, &mut full);
+                assert_eq!(
+                    &skipped[a * n..(a + 1) * n],
+                    &full[..],
+                    "pixel ({i}, {j}), angle {a}"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn zero_angle_is_the_column_sum_and_ninety_the_reversed_row_sum() {
         let n = 9;
         let f = Array2::from_shape_fn((n, n), |(i, j)| {
