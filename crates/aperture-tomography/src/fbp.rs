@@ -216,12 +216,7 @@ fn backproject_linear(filtered: &[f64], d: usize, n: usize, cos_sin: &[(f64, f64
                     let base = -(centre as f64) * c - x as f64 * s + t0;
                     let row = &mut row[j_lo..=j_hi];
                     if unchecked {
-                        for (jj, v) in row.iter_mut().enumerate() {
-                            let u = base + (j_lo + jj) as f64 * c;
-                            let k = u as usize;
-                            let (lo, hi) = (col[k], col[k + 1]);
-                            *v += lo + (u - k as f64) * (hi - lo);
-                        }
+                        crate::kernels::interp_row(col, base, c, j_lo, row);
                     } else {
                         for (jj, v) in row.iter_mut().enumerate() {
                             *v += interp_checked(col, base + (j_lo + jj) as f64 * c);

@@ -60,6 +60,7 @@
 pub mod fbp;
 pub mod geometry;
 pub mod iterative;
+mod kernels;
 pub mod quality;
 pub mod radon;
 pub mod sart;

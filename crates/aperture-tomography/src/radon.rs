@@ -24,6 +24,7 @@
 //! the thread count.
 
 use crate::geometry::{central_square, check_sinogram, Angles};
+use crate::kernels::{self, LineCoef};
 use aperture::Result;
 use ndarray::{Array2, ArrayView2};
 use rayon::prelude::*;
@@ -133,10 +134,7 @@ impl Sample {
 /// every sample (a line along a ray) or `None` when sample `j` belongs to
 /// detector `j` (a line across the rays).
 struct Line {
-    a_r: f64,
-    b_r: f64,
-    a_c: f64,
-    b_c: f64,
+    coef: LineCoef,
     dest: Option<usize>,
     /// Samples with at least one neighbour inside the image.
     all: (usize, usize),
@@ -147,49 +145,8 @@ struct Line {
 impl Line {
     #[inline(always)]
     fn sample(&self, j: usize) -> Sample {
-        Sample::at(
-            self.a_r + self.b_r * j as f64,
-            self.a_c + self.b_c * j as f64,
-        )
-    }
-
-    /// The bilinear interpolant of `image` at interior sample `j`.
-    #[inline(always)]
-    fn interior_value(&self, image: &[f64], n: usize, j: usize) -> f64 {
-        let (row, col) = (
-            self.a_r + self.b_r * j as f64,
-            self.a_c + self.b_c * j as f64,
-        );
-        // both ≥ 0 on the interior span, so truncation is the floor
-        let (ri, ci) = (row as usize, col as usize);
-        let (fr, fc) = (row - ri as f64, col - ci as f64);
-        let p = ri * n + ci;
-        let (top, bottom) = (&image[p..p + 2], &image[p + n..p + n + 2]);
-        let w = [
-            (1.0 - fr) * (1.0 - fc),
-            (1.0 - fr) * fc,
-            fr * (1.0 - fc),
-            fr * fc,
-        ];
-        (w[0] * top[0] + w[1] * top[1]) + (w[2] * bottom[0] + w[3] * bottom[1])
-    }
-
-    /// Adds `g` times the bilinear weights of interior sample `j` to `image`.
-    #[inline(always)]
-    fn interior_spread(&self, image: &mut [f64], n: usize, j: usize, g: f64) {
-        let (row, col) = (
-            self.a_r + self.b_r * j as f64,
-            self.a_c + self.b_c * j as f64,
-        );
-        let (ri, ci) = (row as usize, col as usize);
-        let (fr, fc) = (row - ri as f64, col - ci as f64);
-        let p = ri * n + ci;
-        let top = &mut image[p..p + 2];
-        top[0] += (1.0 - fr) * (1.0 - fc) * g;
-        top[1] += (1.0 - fr) * fc * g;
-        let bottom = &mut image[p + n..p + n + 2];
-        bottom[0] += fr * (1.0 - fc) * g;
-        bottom[1] += fr * fc * g;
+        let c = &self.coef;
+        Sample::at(c.a_r + c.b_r * j as f64, c.a_c + c.b_c * j as f64)
     }
 
     /// The edge samples (some neighbour outside the image), in order.
@@ -267,10 +224,7 @@ fn for_each_line(n: usize, (c, s): (f64, f64), radius: Option<f64>, mut f: impl 
         let i0 = ir0.max(ic0);
         let interior = (i0, ir1.min(ic1).max(i0));
         f(&Line {
-            a_r,
-            b_r,
-            a_c,
-            b_c,
+            coef: LineCoef { a_r, b_r, a_c, b_c },
             dest,
             all: (lo, hi),
             interior,
@@ -303,10 +257,7 @@ fn support_radius(image: &[f64], n: usize) -> Option<f64> {
 fn project_angle(image: &[f64], n: usize, cs: (f64, f64), radius: f64, p: &mut [f64]) {
     for_each_line(n, cs, Some(radius), |line| match line.dest {
         None => {
-            let (i0, i1) = line.interior;
-            for (j, pj) in p.iter_mut().enumerate().take(i1).skip(i0) {
-                *pj += line.interior_value(image, n, j);
-            }
+            kernels::add_values(image, n, &line.coef, line.interior, p);
             for j in line.edges() {
                 p[j] += line.sample(j).value(image, n);
             }
@@ -317,9 +268,7 @@ fn project_angle(image: &[f64], n: usize, cs: (f64, f64), radius: f64, p: &mut [
             for j in line.all.0..i0 {
                 acc += line.sample(j).value(image, n);
             }
-            for j in i0..i1 {
-                acc += line.interior_value(image, n, j);
-            }
+            acc = kernels::sum_values(image, n, &line.coef, line.interior, acc);
             for j in i1.max(i0)..line.all.1 {
                 acc += line.sample(j).value(image, n);
             }
@@ -330,25 +279,18 @@ fn project_angle(image: &[f64], n: usize, cs: (f64, f64), radius: f64, p: &mut [
 
 /// The backprojection of one angle's projection `p`, added to `img`.
 fn backproject_angle(p: &[f64], n: usize, cs: (f64, f64), img: &mut [f64]) {
-    for_each_line(n, cs, None, |line| {
-        let (i0, i1) = line.interior;
-        match line.dest {
-            None => {
-                for (j, &g) in p.iter().enumerate().take(i1).skip(i0) {
-                    line.interior_spread(img, n, j, g);
-                }
-                for j in line.edges() {
-                    line.sample(j).spread(img, n, p[j]);
-                }
+    for_each_line(n, cs, None, |line| match line.dest {
+        None => {
+            kernels::spread_values(img, n, &line.coef, line.interior, |j| p[j]);
+            for j in line.edges() {
+                line.sample(j).spread(img, n, p[j]);
             }
-            Some(d) => {
-                let g = p[d];
-                for j in i0..i1 {
-                    line.interior_spread(img, n, j, g);
-                }
-                for j in line.edges() {
-                    line.sample(j).spread(img, n, g);
-                }
+        }
+        Some(d) => {
+            let g = p[d];
+            kernels::spread_values(img, n, &line.coef, line.interior, |_| g);
+            for j in line.edges() {
+                line.sample(j).spread(img, n, g);
             }
         }
     });
