@@ -64,6 +64,7 @@ mod kernels;
 pub mod quality;
 pub mod radon;
 pub mod sart;
+mod sart_rays;
 
 pub use fbp::Filter;
 pub use geometry::Angles;

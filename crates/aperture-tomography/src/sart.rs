@@ -32,12 +32,9 @@
 //! comparison of `Δ − 180°`).
 
 use crate::geometry::{check_sinogram, Angles};
+use crate::sart_rays::{correct_all, new_groups, spread, Ray};
 use aperture::{Error, Result};
 use ndarray::Array2;
-use rayon::prelude::*;
-
-/// β of the equiripple Hamming taper of the update.
-const HAMMING_BETA: f64 = 0.46164;
 
 /// The relaxation factor of scikit-image's `iradon_sart`.
 pub const DEFAULT_RELAXATION: f64 = 0.15;
@@ -76,116 +73,6 @@ pub fn golden_order(angles_deg: &[f64]) -> Vec<usize> {
         order.push(remaining.remove(pick));
     }
     order
-}
-
-/// Rays of one projection split into this many partial updates (fixed,
-/// so that the sums do not depend on the thread count).
-const RAY_CHUNKS: usize = 4;
-
-/// The geometry of one ray (see the module doc).
-struct Ray {
-    s0: f64,
-    samples: usize,
-    /// The Hamming taper `h_k`, `k = 0…N_s`.
-    taper: Vec<f64>,
-}
-
-impl Ray {
-    fn new(n: usize, d: usize) -> Self {
-        let rho = (n / 2) as f64 - 1.0;
-        let t = d as f64 - (n / 2) as f64;
-        let s0 = if rho * rho >= t * t {
-            (rho * rho - t * t).sqrt()
-        } else {
-            0.0
-        };
-        let samples = 2 * (2.0 * s0).ceil() as usize;
-        let taper = if samples >= 2 {
-            let arg = 2.0 * std::f64::consts::PI / (samples - 1) as f64;
-            (0..=samples)
-                .map(|k| (1.0 - HAMMING_BETA) - HAMMING_BETA * (arg * k as f64).cos())
-                .collect()
-        } else {
-            Vec::new()
-        };
-        Ray { s0, samples, taper }
-    }
-
-    /// Adds the tapered correction of detector `d` (measured value
-    /// `measured`, current estimate `x`) to `update`; `taps` is scratch
-    /// space for the ray's (pixel, weight × taper) pairs, so that the
-    /// positions are computed once for the sum and the spread.
-    #[allow(clippy::too_many_arguments)]
-    fn correct(
-        &self,
-        n: usize,
-        d: usize,
-        cs: (f64, f64),
-        measured: f64,
-        x: &[f64],
-        update: &mut [f64],
-        taps: &mut Vec<(usize, f64)>,
-    ) {
-        if self.samples < 2 {
-            return;
-        }
-        taps.clear();
-        let (mut sum, mut norm) = (0.0, 0.0);
-        self.for_each_tap(n, d, cs, |q, w, k| {
-            sum += w * x[q];
-            norm += w * w;
-            taps.push((q, w * self.taper[k]));
-        });
-        if norm <= 0.0 {
-            return;
-        }
-        let dev = (measured - sum) / norm;
-        for &(q, wt) in taps.iter() {
-            update[q] += dev * wt;
-        }
-    }
-
-    /// Calls `tap(pixel, weight, k)` for every weighted neighbour of every
-    /// sample `k` of the ray.
-    #[inline(always)]
-    fn for_each_tap(
-        &self,
-        n: usize,
-        d: usize,
-        (c, s): (f64, f64),
-        mut tap: impl FnMut(usize, f64, usize),
-    ) {
-        if self.samples == 0 {
-            return;
-        }
-        let m = (n / 2) as f64;
-        let t = d as f64 - m;
-        let ds = 2.0 * self.s0 / self.samples as f64;
-        let (dx, dy) = (-ds * c, -ds * s);
-        let (x0, y0) = (self.s0 * c - t * s, self.s0 * s + t * c);
-        let last = n as isize - 1;
-        for k in 0..=self.samples {
-            let (ri, ci) = (x0 + k as f64 * dx + m, y0 + k as f64 * dy + m);
-            // the samples lie in the disc of radius N/2 − 1 about N/2, so
-            // both coordinates are ≥ 0 (up to rounding, hence the offset of
-            // 1) and truncation is the floor
-            let (ti, tj) = ((ri + 1.0) as isize, (ci + 1.0) as isize);
-            let (di, dj) = (ri + 1.0 - ti as f64, ci + 1.0 - tj as f64);
-            let (i, j) = (ti - 1, tj - 1);
-            if i > 0 && j > 0 {
-                tap(i as usize * n + j as usize, (1.0 - di) * (1.0 - dj) * ds, k);
-            }
-            if i > 0 && j < last {
-                tap(i as usize * n + (j + 1) as usize, (1.0 - di) * dj * ds, k);
-            }
-            if i < last && j > 0 {
-                tap((i + 1) as usize * n + j as usize, di * (1.0 - dj) * ds, k);
-            }
-            if i < last && j < last {
-                tap((i + 1) as usize * n + (j + 1) as usize, di * dj * ds, k);
-            }
-        }
-    }
 }
 
 /// SART settings.
@@ -254,36 +141,15 @@ impl Sart {
         let cs = angles.cos_sin();
         let order = golden_order(angles.deg());
         let rays: Vec<Ray> = (0..n).map(|d| Ray::new(n, d)).collect();
-        let per = n.div_ceil(RAY_CHUNKS);
-        let mut parts = vec![vec![0.0; n * n]; RAY_CHUNKS];
+        let mut groups = new_groups();
         for _ in 0..self.iterations {
             for &a in &order {
                 let p = &proj[a * n..(a + 1) * n];
-                let x_now = &x;
-                parts.par_iter_mut().enumerate().for_each(|(chunk, part)| {
-                    let mut taps = Vec::with_capacity(8 * n + 8);
-                    for d in chunk * per..((chunk + 1) * per).min(n) {
-                        rays[d].correct(n, d, cs[a], p[d], x_now, part, &mut taps);
-                    }
-                });
-                let lambda = self.relaxation;
-                let parts_ref = &mut parts;
-                x.par_chunks_mut(n).enumerate().for_each(|(row, xs)| {
-                    for (j, v) in xs.iter_mut().enumerate() {
-                        let q = row * n + j;
-                        let mut u = 0.0;
-                        for part in parts_ref.iter() {
-                            u += part[q];
-                        }
-                        *v += lambda * u;
-                        if self.non_negative && *v < 0.0 {
-                            *v = 0.0;
-                        }
-                    }
-                });
-                parts
-                    .par_iter_mut()
-                    .for_each(|part| part.iter_mut().for_each(|u| *u = 0.0));
+                correct_all(&rays, n, cs[a], p, &x, &mut groups);
+                spread(&groups, n, self.relaxation, &mut x);
+                if self.non_negative {
+                    x.iter_mut().for_each(|v| *v = v.max(0.0));
+                }
             }
         }
         Ok(Array2::from_shape_vec((n, n), x).expect("n×n image"))
