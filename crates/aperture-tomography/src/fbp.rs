@@ -189,6 +189,12 @@ fn backproject_linear(filtered: &[f64], d: usize, n: usize, cos_sin: &[(f64, f64
     // a pixel of the disc has |t| ≤ n/2, so u = t + D/2 stays inside
     // [0, D − 1) whenever n/2 < D − 1 − D/2 (every n ≥ 8): no range checks
     let unchecked = (centre as f64) < (d - 1 - d / 2) as f64 && centre as f64 <= t0;
+    // the filtered projections with their forward differences, for the
+    // linear interpolation of the unchecked path
+    let pairs: Vec<[f64; 2]> = filtered
+        .chunks(d)
+        .flat_map(|col| col.windows(2).map(|w| [w[0], w[1] - w[0]]))
+        .collect();
     let mut out = vec![0.0; n * n];
     out.par_chunks_mut(n * ROW_BLOCK)
         .enumerate()
@@ -216,7 +222,8 @@ fn backproject_linear(filtered: &[f64], d: usize, n: usize, cos_sin: &[(f64, f64
                     let base = -(centre as f64) * c - x as f64 * s + t0;
                     let row = &mut row[j_lo..=j_hi];
                     if unchecked {
-                        crate::kernels::interp_row(col, base, c, j_lo, row);
+                        let pairs = &pairs[a * (d - 1)..(a + 1) * (d - 1)];
+                        crate::kernels::interp_row(pairs, base, c, j_lo, row);
                     } else {
                         for (jj, v) in row.iter_mut().enumerate() {
                             *v += interp_checked(col, base + (j_lo + jj) as f64 * c);

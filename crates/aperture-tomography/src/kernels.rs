@@ -207,31 +207,27 @@ fn spread_values_scalar(
 }
 
 /// Filtered backprojection of one angle onto one row segment:
-/// `row[k] += lo + (u − ⌊u⌋)·(hi − lo)` with `u = base + (j_lo + k)·c`,
-/// `lo = col[⌊u⌋]`, `hi = col[⌊u⌋ + 1]`, for `u ∈ [0, col.len() − 1)`
-/// on the whole segment (the caller's guarantee, checked here at both ends).
-pub(crate) fn interp_row(col: &[f64], base: f64, c: f64, j_lo: usize, row: &mut [f64]) {
-    let u_at = |k: usize| base + (j_lo + k) as f64 * c;
-    let inside = |u: f64| u >= 0.0 && u < (col.len() - 1) as f64;
-    let ok = row.is_empty() || (inside(u_at(0)) && inside(u_at(row.len() - 1)));
+/// `row[k] += lo + (u − ⌊u⌋)·δ` with `u = base + (j_lo + k)·c` and
+/// `(lo, δ) = pairs[⌊u⌋]`, the filtered projection and its forward
+/// difference (`δ = f[i + 1] − f[i]`, so this is linear interpolation).
+/// `u` must stay in `[0, pairs.len())` on the segment (indexing panics
+/// otherwise).
+pub(crate) fn interp_row(pairs: &[[f64; 2]], base: f64, c: f64, j_lo: usize, row: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
-    if ok && has_avx2() && col.len() < i32::MAX as usize {
-        // SAFETY: AVX2 is present; every `u` of the segment is in
-        // `[0, len − 1)` (ends checked, monotone in between), so both
-        // gathered indices `⌊u⌋` and `⌊u⌋ + 1` are below `col.len()`.
-        unsafe { avx2::interp_row(col, base, c, j_lo, row) };
+    if has_avx2() && pairs.len() < i32::MAX as usize {
+        // SAFETY: AVX2 is present (checked above)
+        unsafe { avx2::interp_row(pairs, base, c, j_lo, row) };
         return;
     }
-    assert!(ok, "interpolation outside the filtered projection");
-    interp_row_scalar(col, base, c, j_lo, row);
+    interp_row_scalar(pairs, base, c, j_lo, row);
 }
 
-fn interp_row_scalar(col: &[f64], base: f64, c: f64, j_lo: usize, row: &mut [f64]) {
+fn interp_row_scalar(pairs: &[[f64; 2]], base: f64, c: f64, j_lo: usize, row: &mut [f64]) {
     for (k, v) in row.iter_mut().enumerate() {
         let u = base + (j_lo + k) as f64 * c;
         let i = u as usize;
-        let (lo, hi) = (col[i], col[i + 1]);
-        *v += lo + (u - i as f64) * (hi - lo);
+        let [lo, delta] = pairs[i];
+        *v += lo + (u - i as f64) * delta;
     }
 }
 
@@ -381,29 +377,39 @@ mod avx2 {
     }
 
     /// # Safety
-    /// AVX2 present; `u = base + (j_lo + k)·c ∈ [0, col.len() − 1)` for
-    /// every `k < row.len()`.
+    /// AVX2 present.
     #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn interp_row(col: &[f64], base: f64, c: f64, j_lo: usize, row: &mut [f64]) {
+    pub(super) unsafe fn interp_row(
+        pairs: &[[f64; 2]],
+        base: f64,
+        c: f64,
+        j_lo: usize,
+        row: &mut [f64],
+    ) {
         let mut k = 0;
-        let ptr = col.as_ptr();
+        let lanes = _mm256_setr_pd(0.0, 1.0, 2.0, 3.0);
         while k + 4 <= row.len() {
-            let jf = (j_lo + k) as f64;
-            let jv = _mm256_add_pd(_mm256_set1_pd(jf), _mm256_setr_pd(0.0, 1.0, 2.0, 3.0));
+            let jv = _mm256_add_pd(_mm256_set1_pd((j_lo + k) as f64), lanes);
             let u = _mm256_add_pd(_mm256_set1_pd(base), _mm256_mul_pd(jv, _mm256_set1_pd(c)));
             let uf = _mm256_round_pd::<{ _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC }>(u);
-            let idx = _mm256_cvttpd_epi32(uf);
-            // SAFETY: ⌊u⌋ + 1 < col.len() (caller)
-            let (lo, hi) = unsafe {
-                (
-                    _mm256_i32gather_pd::<8>(ptr, idx),
-                    _mm256_i32gather_pd::<8>(ptr.add(1), idx),
-                )
+            let mut idx = [0i32; 4];
+            // SAFETY: `idx` holds four i32
+            unsafe { _mm_storeu_si128(idx.as_mut_ptr().cast(), _mm256_cvttpd_epi32(uf)) };
+            // checked indexing; a negative index (u < 0) wraps to a huge usize and panics
+            let p = idx.map(|i| &pairs[i as usize]);
+            // SAFETY: each load reads the two f64 of a valid `[f64; 2]`
+            let (lo, delta) = unsafe {
+                let a = _mm256_insertf128_pd::<1>(
+                    _mm256_castpd128_pd256(_mm_loadu_pd(p[0].as_ptr())),
+                    _mm_loadu_pd(p[2].as_ptr()),
+                );
+                let b = _mm256_insertf128_pd::<1>(
+                    _mm256_castpd128_pd256(_mm_loadu_pd(p[1].as_ptr())),
+                    _mm_loadu_pd(p[3].as_ptr()),
+                );
+                (_mm256_unpacklo_pd(a, b), _mm256_unpackhi_pd(a, b))
             };
-            let v = _mm256_add_pd(
-                lo,
-                _mm256_mul_pd(_mm256_sub_pd(u, uf), _mm256_sub_pd(hi, lo)),
-            );
+            let v = _mm256_add_pd(lo, _mm256_mul_pd(_mm256_sub_pd(u, uf), delta));
             let dst = &mut row[k..k + 4];
             // SAFETY: `dst` holds four f64
             unsafe {
@@ -412,12 +418,7 @@ mod avx2 {
             }
             k += 4;
         }
-        for (kk, v) in row.iter_mut().enumerate().skip(k) {
-            let u = base + (j_lo + kk) as f64 * c;
-            let i = u as usize;
-            let (lo, hi) = (col[i], col[i + 1]);
-            *v += lo + (u - i as f64) * (hi - lo);
-        }
+        super::interp_row_scalar(pairs, base, c, j_lo + k, &mut row[k..]);
     }
 }
 
@@ -490,6 +491,7 @@ mod tests {
         }
         // a filtered projection read along rows with positive and negative slopes
         let col = pseudo_random(57, 6);
+        let pairs: Vec<[f64; 2]> = col.windows(2).map(|w| [w[0], w[1] - w[0]]).collect();
         for (base, c) in [(3.25, 0.731), (50.5, -0.912), (10.0, 1.0), (28.3, 0.0)] {
             let (mut a, mut b) = (pseudo_random(31, 7), pseudo_random(31, 7));
             let len = (0..31)
@@ -498,8 +500,15 @@ mod tests {
                     (0.0..56.0).contains(&u)
                 })
                 .count();
-            interp_row(&col, base, c, 0, &mut a[..len]);
-            interp_row_scalar(&col, base, c, 0, &mut b[..len]);
+            interp_row(&pairs, base, c, 0, &mut a[..len]);
+            interp_row_scalar(&pairs, base, c, 0, &mut b[..len]);
+            // linear interpolation of the samples themselves
+            for (k, (v, v0)) in a.iter().zip(pseudo_random(31, 7)).enumerate().take(len) {
+                let u = base + k as f64 * c;
+                let i = u as usize;
+                let expect = col[i] + (u - i as f64) * (col[i + 1] - col[i]);
+                assert!((v - v0 - expect).abs() < 1e-12);
+            }
             assert_eq!(a, b, "base {base}, slope {c}");
         }
     }
