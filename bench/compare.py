@@ -127,7 +127,7 @@ TOMOGRAPHY_WORKLOADS = [
      "sinogram; ours: `fbp::reconstruct`, rayon over row blocks"),
     ("T3", "sart10_160", "sart10_160",
      "10 SART sweeps (relaxation 0.15, golden-section order) on a 160² phantom at 160 angles; "
-     "ours: `Sart::run`, rays of a projection in four parallel partial updates"),
+     "ours: `Sart::run`, ray sums of a projection in parallel (AVX2 when present), the spread in ray order"),
 ]
 # (our benchmark, peer workload, peer library, required peer/ours)
 TOMOGRAPHY_TARGETS = [
