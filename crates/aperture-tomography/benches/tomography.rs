@@ -34,6 +34,19 @@ fn benches(c: &mut Criterion) {
     g.bench_function("radon_400_400", |b| {
         b.iter(|| radon::forward(black_box(&img), &angles).unwrap())
     });
+    // the same at full support (non-zero up to the inscribed circle), where
+    // the forward projection can skip no samples inside the disc
+    let full = Array2::from_shape_fn((400, 400), |(i, j)| {
+        let (y, x) = (i as f64 - 200.0, j as f64 - 200.0);
+        if x * x + y * y < 199.0 * 199.0 {
+            1.0 + 0.001 * x
+        } else {
+            0.0
+        }
+    });
+    g.bench_function("radon_400_400_full_disc", |b| {
+        b.iter(|| radon::forward(black_box(&full), &angles).unwrap())
+    });
     g.bench_function("fbp_400_400", |b| {
         b.iter(|| fbp::reconstruct(black_box(&sino), &angles, Filter::Ramp).unwrap())
     });
