@@ -454,6 +454,7 @@ impl Deconvolver for Wiener {
 /// division per frequency. Results are those of [`Wiener::restore`] to
 /// rounding. A prior fitted to each measurement
 /// ([`SignalPrior::FitPowerLaw`]) is refitted at every call.
+#[derive(Clone)]
 pub struct PreparedWiener {
     wiener: Wiener,
     psf: Array2<f64>,
@@ -683,6 +684,24 @@ impl Gains<'_> {
 }
 
 impl PreparedWiener {
+    /// The same prepared filter (transfer function and prior grid, which do
+    /// not depend on the noise) with another noise level: what a sweep over
+    /// noise regimes needs without preparing the filter again.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for an invalid noise level.
+    pub fn with_noise(&self, noise: NoiseLevel) -> Result<PreparedWiener> {
+        let wiener = Wiener {
+            noise,
+            ..self.wiener.clone()
+        };
+        wiener.validate()?;
+        Ok(PreparedWiener {
+            wiener,
+            ..self.clone()
+        })
+    }
+
     /// Restores `measured` (of the prepared shape) with the prepared filter.
     ///
     /// # Errors

@@ -8,10 +8,12 @@ use crate::imaging::formation::FocusedLens;
 use crate::noise::NoiseModel;
 use crate::pupil::Pupil;
 use crate::restore::{
-    convolve_periodic, psnr, ssim, Deconvolver, NoiseLevel, RadialSpectrum, SignalPrior, Wiener,
+    convolve_periodic, psnr, ssim, Deconvolver, NoiseLevel, PreparedWiener, RadialSpectrum,
+    SignalPrior, Wiener,
 };
 use ndarray::Array2;
 use rayon::prelude::*;
+use std::sync::{Arc, Mutex};
 
 /// The PSFs of one design at a list of object distances and its one
 /// restoration filter's PSF, computed once so that the design can be scored
@@ -34,6 +36,27 @@ pub struct PsfBank {
     pub filter_psf: Array2<f64>,
     /// `(distance_m, w20_waves, folded unit-sum PSF)` per distance, in list order.
     pub entries: Vec<(f64, f64, Array2<f64>)>,
+    /// What the last scene scored needs at every noise level (shared by clones).
+    cache: SceneCache,
+}
+
+/// The noise-independent part of scoring one scene: the blurred images at
+/// every distance (light factor applied, clipped at 0) and the filter
+/// prepared with the prior, kept for the last scene and prior scored.
+#[derive(Clone, Default)]
+struct SceneCache(Arc<Mutex<Option<Arc<ScenePart>>>>);
+
+struct ScenePart {
+    scene: Array2<f64>,
+    prior: StudyPrior,
+    blurred: Vec<Array2<f64>>,
+    wiener: PreparedWiener,
+}
+
+impl std::fmt::Debug for SceneCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("SceneCache")
+    }
 }
 
 /// One scored distance: its row and the images behind it.
@@ -127,6 +150,7 @@ impl PsfBank {
             filter_distance_m,
             filter_psf,
             entries,
+            cache: SceneCache::default(),
         })
     }
 
@@ -155,18 +179,17 @@ impl PsfBank {
                 ),
             ));
         }
+        let part = self.scene_part(scene, noise, prior)?;
         let light = self.light;
-        // one filter for every distance, prepared once
-        let wiener = self
-            .filter(scene, noise, prior)?
-            .prepare(&self.filter_psf, scene.dim())?;
+        // one filter for every distance, prepared once per scene
+        let wiener = part.wiener.with_noise(NoiseLevel::Model(*noise))?;
         self.entries
             .iter()
+            .zip(&part.blurred)
             .enumerate()
-            .map(|(k, (z, w20, psf))| {
-                let blurred = convolve_periodic(scene, psf)?.mapv(|v| (v * light).max(0.0));
+            .map(|(k, ((z, w20, _), blurred))| {
                 let draw = noise.with_seed(noise.seed.wrapping_add(k as u64));
-                let measured = draw.apply(&blurred)?;
+                let measured = draw.apply(blurred)?;
                 let (restored, _) = wiener.restore(&measured)?;
                 let restored = restored.mapv(|v| (v / light).clamp(0.0, 1.0));
                 Ok(ScoredDistance {
@@ -181,6 +204,40 @@ impl PsfBank {
                 })
             })
             .collect()
+    }
+
+    /// The noise-independent part of scoring `scene` with `prior`, from the
+    /// cache when the last call scored the same scene and prior (`noise`
+    /// only seeds the filter preparation, whose result does not depend on it).
+    fn scene_part(
+        &self,
+        scene: &Array2<f64>,
+        noise: &NoiseModel,
+        prior: StudyPrior,
+    ) -> Result<Arc<ScenePart>> {
+        let mut slot = self.cache.0.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(part) = slot.as_ref() {
+            if part.prior == prior && part.scene == scene {
+                return Ok(Arc::clone(part));
+            }
+        }
+        let light = self.light;
+        let blurred = self
+            .entries
+            .iter()
+            .map(|(_, _, psf)| Ok(convolve_periodic(scene, psf)?.mapv(|v| (v * light).max(0.0))))
+            .collect::<Result<Vec<_>>>()?;
+        let wiener = self
+            .filter(scene, noise, prior)?
+            .prepare(&self.filter_psf, scene.dim())?;
+        let part = Arc::new(ScenePart {
+            scene: scene.clone(),
+            prior,
+            blurred,
+            wiener,
+        });
+        *slot = Some(Arc::clone(&part));
+        Ok(part)
     }
 
     /// Scores the bank on a scene with a depth map (metres per pixel): the
