@@ -1,0 +1,132 @@
+//! Fig. 10.2: x–z cross sections of the focal irradiance of the
+//! diffraction-limited (Airy) beam for spot sizes Δx = 2λ, 4λ, 8λ, 16λ, and
+//! the depth of focus growing as Δx².
+//!
+//! Δx is the radius of the first dark ring, `Δx = (j₁,₁/π)·λN ≈ 1.22·λN`.
+//! The cross sections are the Hankel integral of the clear circular pupil
+//! ([`aperture::beams::airy_xz`], Brady eq. 10.6). On axis `I(z) = sinc²(W20)`
+//! with `|W20| = z/(8N²λ)`, so the depth over which `I ≥ 0.8` of its peak is
+//! `16N²λ·W₈₀ ≈ 2.77·Δx²/λ` (Brady eq. 10.4, `W₈₀ ≈ 0.257` the root of
+//! `sinc²(W) = 0.8`; [`aperture::beams::airy_depth_of_focus_m`]).
+//!
+//! Checks: the depth measured on the computed axis against that closed form
+//! (1 %), and the ratio of depths between consecutive spot sizes (each a
+//! doubling) within 2 % of 4.
+
+use crate::error::{core, FigureResult};
+use crate::figure::{
+    linspace, Axis, Check, Figure, Map, MapPanel, MapScale, Panel, Parameter, Quantity,
+};
+use crate::LAMBDA_M;
+use aperture::beams::{airy_depth_of_focus_m, airy_f_number, airy_xz, depth_of_focus_m};
+use ndarray::Array2;
+
+/// Title.
+pub const TITLE: &str = "Airy beam x–z cross sections and the Δx² law of depth of focus";
+
+/// The spot sizes Δx (first dark ring radius), wavelengths.
+pub const SPOTS_LAMBDA: [f64; 4] = [2.0, 4.0, 8.0, 16.0];
+
+/// The on-axis level that defines the depth of focus.
+pub const DROP: f64 = 0.8;
+
+const ID: &str = "10.2";
+
+/// An x–z map in the figure's orientation: `z` along the columns, `x` along
+/// the rows, from a cross section with rows `z`, columns `r` (transposed).
+pub(crate) fn xz_map(label: String, xz: &Array2<f64>, r_lambda: &[f64], z_lambda: &[f64]) -> Map {
+    Map {
+        label,
+        x: z_lambda.to_vec(),
+        y: r_lambda.to_vec(),
+        values: xz.t().to_owned(),
+    }
+}
+
+/// The depth of focus of the Airy beam of spot `dx_m` measured on a fine
+/// axial grid (±4 Δx²/λ, 801 samples), metres.
+pub(crate) fn airy_measured_depth_m(dx_m: f64) -> FigureResult<f64> {
+    let half = 4.0 * dx_m * dx_m / LAMBDA_M;
+    let z = linspace(-half, half, 801);
+    let axis = airy_xz(dx_m, LAMBDA_M, &[0.0], &z).map_err(core(ID))?;
+    depth_of_focus_m(&axis.column(0).to_vec(), &z, DROP).map_err(core(ID))
+}
+
+/// Computes the figure.
+///
+/// # Errors
+/// The core's error (none is expected for these parameters).
+pub fn figure() -> FigureResult<Figure> {
+    let mut maps = Vec::new();
+    let mut quantities = Vec::new();
+    let mut checks = Vec::new();
+    let mut depths = Vec::new();
+    for s in SPOTS_LAMBDA {
+        let dx = s * LAMBDA_M;
+        let n_f = airy_f_number(dx, LAMBDA_M).map_err(core(ID))?;
+        // two on-axis zeros either side of focus (|W20| ≤ 2), ±3 Δx across
+        let z_half = 16.0 * n_f * n_f * LAMBDA_M;
+        let z = linspace(-z_half, z_half, 161);
+        let r = linspace(-3.0 * dx, 3.0 * dx, 121);
+        let xz = airy_xz(dx, LAMBDA_M, &r, &z).map_err(core(ID))?;
+        let to_l = |v: &[f64]| v.iter().map(|x| x / LAMBDA_M).collect::<Vec<_>>();
+        maps.push(xz_map(
+            format!("Δx = {s} λ (f/{n_f:.2})"),
+            &xz,
+            &to_l(&r),
+            &to_l(&z),
+        ));
+        let depth = airy_measured_depth_m(dx)?;
+        let closed = airy_depth_of_focus_m(dx, LAMBDA_M, DROP).map_err(core(ID))?;
+        quantities.push(Quantity::new(format!("f_number_dx{s}"), n_f, ""));
+        quantities.push(Quantity::new(
+            format!("depth_of_focus_dx{s}_lambda"),
+            depth / LAMBDA_M,
+            "λ",
+        ));
+        checks.push(Check::within(
+            format!("depth of focus at Δx = {s} λ against 2.77 Δx²/λ (λ)"),
+            depth / LAMBDA_M,
+            closed / LAMBDA_M,
+            0.01,
+        ));
+        depths.push(depth);
+    }
+    for (k, w) in depths.windows(2).enumerate() {
+        checks.push(Check::within(
+            format!(
+                "depth ratio Δx = {} λ / {} λ",
+                SPOTS_LAMBDA[k + 1],
+                SPOTS_LAMBDA[k]
+            ),
+            w[1] / w[0],
+            4.0,
+            0.02,
+        ));
+    }
+    quantities.push(Quantity::new(
+        "depth_over_dx2_per_lambda",
+        depths[0] * LAMBDA_M / (SPOTS_LAMBDA[0] * LAMBDA_M).powi(2),
+        "",
+    ));
+    Ok(Figure {
+        id: ID.into(),
+        title: TITLE.into(),
+        caption: "Irradiance near the focus of a clear circular lens, drawn in the plane through the axis (z along the beam, x across it), for four spot sizes Δx (the radius of the first dark ring). Each panel spans two on-axis zeros either side of focus, so the panels look alike: in absolute units the focal volume stretches as Δx². The depth over which the on-axis irradiance stays above 80 % of its peak is 2.77 Δx²/λ; it quadruples with each doubling of Δx. Log scale over three decades. Parameters are the book's; the 80 % level is our choice of the depth criterion.".into(),
+        parameters: vec![
+            Parameter::given("spot_sizes_lambda", SPOTS_LAMBDA.len() as f64, "", "Δx = 2, 4, 8, 16 λ as in the caption"),
+            Parameter::chosen("depth_level", DROP, "", "depth of focus read at 80 % of the on-axis peak (the book's criterion is not legible)"),
+        ],
+        quantities,
+        checks,
+        panels: vec![Panel::Maps(MapPanel {
+            stem: "fig_10_2".into(),
+            title: "Airy beam: x–z irradiance".into(),
+            x: Axis::new("z", "λ"),
+            y: Axis::new("x", "λ"),
+            colour: Axis::new("log10 irradiance / peak", ""),
+            scale: MapScale::Log { decades: 3.0 },
+            maps,
+        })],
+    })
+}

@@ -1,0 +1,157 @@
+//! Every figure computed, each check asserted, and the key values compared
+//! with their analytic or published expectation here as well (so a check
+//! whose expectation drifted would still be caught).
+
+use aperture_figures::{build, by_id, known_ids, select, Figure, FigureError, Panel};
+
+fn show(f: &Figure) {
+    for c in &f.checks {
+        eprintln!(
+            "{:>14} | {:<75} value {:>12.6} expected {:>12.6} {} {}",
+            f.id,
+            c.name,
+            c.value,
+            c.expected,
+            c.rule,
+            if c.holds { "OK" } else { "FAILS" }
+        );
+    }
+    for q in &f.quantities {
+        eprintln!("{:>14} | {} = {:.6} {}", f.id, q.name, q.value, q.unit);
+    }
+}
+
+fn assert_all_hold(f: &Figure) {
+    show(f);
+    for c in &f.checks {
+        assert!(
+            c.holds,
+            "{}: {} = {} against {} ({})",
+            f.id, c.name, c.value, c.expected, c.rule
+        );
+        assert!(
+            c.value.is_finite() && c.expected.is_finite(),
+            "{}: {}",
+            f.id,
+            c.name
+        );
+    }
+    assert!(!f.checks.is_empty());
+    // the caption says which parameters were reconstructed
+    if f.parameters.iter().any(|p| p.reconstructed) {
+        assert!(
+            f.caption.contains("Reconstructed") || f.caption.contains("our choice"),
+            "{}: the caption does not name the reconstructed parameters",
+            f.id
+        );
+    }
+}
+
+fn value(f: &Figure, name: &str) -> f64 {
+    f.check(name)
+        .unwrap_or_else(|| panic!("{}: no check {name}", f.id))
+        .value
+}
+
+#[test]
+fn fig_10_2_depth_grows_as_dx_squared() {
+    let f = build("10.2").unwrap();
+    assert_all_hold(&f);
+    for (a, b) in [(2, 4), (4, 8), (8, 16)] {
+        let r = value(&f, &format!("depth ratio Δx = {b} λ / {a} λ"));
+        assert!((r / 4.0 - 1.0).abs() < 0.02, "ratio {r}");
+    }
+    // 16·W80·(π/j11)² = 2.766 Δx²/λ, W80 = 0.25724 (sinc² = 0.8)
+    let d2 = value(&f, "depth of focus at Δx = 2 λ against 2.77 Δx²/λ (λ)");
+    assert!((d2 / (4.0 * 2.766) - 1.0).abs() < 0.01, "depth {d2} λ");
+    let Panel::Maps(m) = &f.panels[0] else {
+        panic!("maps")
+    };
+    assert_eq!(m.maps.len(), 4);
+    assert_eq!(
+        m.maps[0].values.dim(),
+        (m.maps[0].y.len(), m.maps[0].x.len())
+    );
+}
+
+#[test]
+fn fig_10_3_gaussian_depth_and_airy_comparison() {
+    let f = build("10.3").unwrap();
+    assert_all_hold(&f);
+    // z_R = π w0²/λ: 4π λ for w0 = 2λ
+    let d = value(&f, "depth of focus at w0 = 2 λ against π w0²/λ (λ)");
+    assert!((d / (4.0 * std::f64::consts::PI) - 1.0).abs() < 0.01);
+    let r = value(&f, "Airy / Gaussian depth of focus at equal 1/e² radius");
+    assert!((r / 1.94 - 1.0).abs() < 0.01, "ratio {r}");
+    assert!(r > 1.0);
+}
+
+#[test]
+fn fig_10_4_log_asphere_flattens_the_axis() {
+    let f = build("10.4").unwrap();
+    assert_all_hold(&f);
+    assert_eq!(value(&f, "clear: u_z F of the best-focus curve"), 0.0);
+    let factor = value(&f, "clear on-axis max/min over log asphere's");
+    assert!(factor > 1.5, "factor {factor}");
+    assert_eq!(f.panels.len(), 2);
+    for p in &f.panels {
+        let Panel::Lines(l) = p else { panic!("lines") };
+        assert_eq!(l.series.len(), 13);
+    }
+}
+
+#[test]
+fn dowski_cathey_invariance_and_collapse() {
+    let f = build("dowski-cathey").unwrap();
+    assert_all_hold(&f);
+    let dev = value(
+        &f,
+        "cubic: worst | |H(u,ψ)|/√(π/(12αu)) − 1 | over ψ ≤ 30, u in [0.25, 1.5]",
+    );
+    assert!(dev <= 0.2 && dev > 0.0, "deviation {dev}");
+    assert!(value(&f, "clear: largest |H(u,30)|/H(u,0) on the band (collapse)") < 0.1);
+}
+
+#[test]
+fn fig_10_29_to_31_reproduce_the_text() {
+    let f = build("10.29").unwrap();
+    assert_all_hold(&f);
+    assert!((value(&f, "excess noise factor passes 2 at u") / 0.025 - 1.0).abs() <= 0.1);
+    let f = build("10.30").unwrap();
+    assert_all_hold(&f);
+    assert!((value(&f, "fraction of [0, 1/(2Δ)] with array MSE ≤ 0.1") / 0.96 - 1.0).abs() <= 0.1);
+    let f = build("10.31").unwrap();
+    assert_all_hold(&f);
+    assert!((value(&f, "aliased MSE curves cross at u") / 0.12 - 1.0).abs() <= 0.1);
+}
+
+#[test]
+fn unknown_ids_are_typed_errors_listing_the_known() {
+    let e = by_id("10.99").unwrap_err();
+    let FigureError::UnknownId { id, known } = &e else {
+        panic!("{e:?}")
+    };
+    assert_eq!(id, "10.99");
+    for k in known_ids() {
+        assert!(known.contains(k));
+    }
+    assert!(e.to_string().contains("10.2"));
+    assert!(select(Some(&["10.2".into(), "nope".into()])).is_err());
+    let s = select(Some(&["10.4".into(), "10.2".into()])).unwrap();
+    assert_eq!(s.iter().map(|e| e.id).collect::<Vec<_>>(), ["10.2", "10.4"]);
+    // stems are unique across the registry (one file each)
+    let mut stems: Vec<String> = Vec::new();
+    for id in ["10.29", "10.30", "10.31", "dowski-cathey"] {
+        stems.extend(
+            build(id)
+                .unwrap()
+                .panels
+                .iter()
+                .map(|p| p.stem().to_string()),
+        );
+    }
+    let n = stems.len();
+    stems.sort();
+    stems.dedup();
+    assert_eq!(stems.len(), n);
+}
