@@ -7,6 +7,8 @@
 # distinct colours (scripts/png_colours.py: a blank or unstyled page has a
 # handful, a section with its figures hundreds).
 # Usage: scripts/browser-check.sh [REPORT_DIR]   (default: a fresh report in a temp folder)
+#        scripts/browser-check.sh --figures      (a fresh `aperture figures` page; the
+#        default run checks it too, after the report)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 browser=$(command -v chromium || command -v chromium-browser || true)
@@ -15,9 +17,14 @@ if [ -z "$browser" ]; then
   exit 0
 fi
 dir=${1:-}
-if [ -z "$dir" ]; then
+also_figures=0
+if [ "$dir" = "--figures" ]; then
+  dir=$(mktemp -d)/figures
+  cargo run --release --quiet -- figures --out "$dir" >/dev/null
+elif [ -z "$dir" ]; then
   dir=$(mktemp -d)/report
   cargo run --release --quiet -- report --out "$dir" >/dev/null
+  also_figures=1
 fi
 # Chromium's headless screenshot does not log a missing image: check the links here
 missing=0
@@ -92,3 +99,7 @@ for id in $ids; do
   fi
 done
 [ "$bad" = 0 ] || exit 1
+# the chapter-10 figures page, checked the same way
+if [ "$also_figures" = 1 ]; then
+  exec "$0" --figures
+fi

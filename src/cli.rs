@@ -93,6 +93,12 @@ pub enum Command {
     ///
     /// Example: aperture lens-scale examples/singlet_lac9.toml --scales 1,4,16,64 --f-numbers 4,6,8,12,16,24
     LensScale(LensScaleArgs),
+    /// Brady's chapter 10 figures redrawn from the library, each with the
+    /// claim it illustrates checked: SVG (PNG for the x–z maps), CSV/.npy
+    /// data, figures.json and index.html.
+    ///
+    /// Example: aperture figures --only 10.2,10.4 --out figures
+    Figures(FiguresArgs),
 }
 
 /// `aperture dof`.
@@ -412,6 +418,20 @@ pub struct LensScaleArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Print the result as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `aperture figures`.
+#[derive(Debug, Args)]
+pub struct FiguresArgs {
+    /// Figures to draw, comma separated (e.g. 10.2,10.4,dowski-cathey); all when absent.
+    #[arg(long, value_delimiter = ',')]
+    pub only: Option<Vec<String>>,
+    /// Output folder.
+    #[arg(long, default_value = "figures")]
+    pub out: PathBuf,
+    /// Print figures.json on stdout.
     #[arg(long)]
     pub json: bool,
 }

@@ -4,6 +4,7 @@ pub(crate) mod cassi;
 mod characterise;
 mod dof;
 pub(crate) mod edof;
+mod figures;
 mod init;
 mod lens;
 pub(crate) mod multiaperture;
@@ -49,6 +50,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Superres(a) => superres::superres_cmd(&a),
         Command::Lens(a) => lens::run(&a),
         Command::LensScale(a) => lens::scale(&a),
+        Command::Figures(a) => figures::run(&a, cli.quiet),
         Command::Completions(a) => {
             use clap::CommandFactory;
             let mut cmd = Cli::command();

@@ -24,7 +24,7 @@
 //! Checks: the on-axis intensity of every curve against the Hankel (J₀)
 //! integral of the same radial pupil ([`aperture::propagation::hankel`]), an
 //! independent 1D quadrature (1 %); the clear lens's best focus at u_z = 0
-//! (the seventh of the 13 curves, the one the caption names); its on-axis
+//! (the sixth of the 13 curves, the one the caption names); its on-axis
 //! intensity against `sinc²(W20)` (1 %); and the log asphere's max/min of
 //! the on-axis intensity over the range smaller than the clear lens's by
 //! the stated factor.
@@ -248,7 +248,7 @@ pub fn figure() -> FigureResult<Figure> {
     Ok(Figure {
         id: ID.into(),
         title: TITLE.into(),
-        caption: format!("Cuts through the PSF of an f/2 lens with F = 1000 λ for 13 focal errors u_z from −0.0125/F to +0.0175/F (the quadratic phase of the Fresnel kernel, −0.39 to +0.55 waves at the pupil edge), computed by FFT and stacked upwards in order of u_z: (a) the clear lens, sharpest at u_z = 0, the seventh curve; (b) with a logarithmic asphere whose zones focus the whole range. The asphere gives up peak for constancy: its on-axis intensity varies by max/min = {r_asph:.2} over the range against {r_clear:.2} for the clear lens, {factor:.1} times less. Reconstructed: the asphere's design (lens focused at 5 F, zones covering u_z = 0.0025/F ± 0.075/F, wider than the plotted range) and the sampling (256 pupil samples, Q = 4)."),
+        caption: format!("Cuts through the PSF of an f/2 lens with F = 1000 λ for 13 focal errors u_z from −0.0125/F to +0.0175/F (the quadratic phase of the Fresnel kernel, −0.39 to +0.55 waves at the pupil edge), computed by FFT and stacked upwards in order of u_z: (a) the clear lens, sharpest at u_z = 0, the sixth curve from the bottom; (b) with a logarithmic asphere whose zones focus the whole range. The asphere gives up peak for constancy: its on-axis intensity varies by max/min = {r_asph:.2} over the range against {r_clear:.2} for the clear lens, {factor:.1} times less. Reconstructed: the asphere's design (lens focused at 5 F, zones covering u_z = 0.0025/F ± 0.075/F, wider than the plotted range) and the sampling (256 pupil samples, Q = 4)."),
         parameters: vec![
             Parameter::given("f_number", F_NUMBER, "", "f/2"),
             Parameter::given("focal_length_lambda", FOCAL_LENGTH_LAMBDA, "λ", "F = 1000 λ"),

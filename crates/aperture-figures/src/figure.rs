@@ -98,7 +98,7 @@ impl Check {
             name: name.into(),
             value,
             expected,
-            rule: format!("within {abs} of expected"),
+            rule: format!("within {abs:e} of expected"),
             holds: (value - expected).abs() <= abs,
         }
     }

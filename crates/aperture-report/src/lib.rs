@@ -26,4 +26,5 @@ pub mod sections;
 pub use build::{build_report, ReportSpec};
 pub use error::{ReportError, ReportResult};
 pub use page::Report;
+pub mod figures;
 pub mod spectral_plots;
