@@ -26,6 +26,7 @@ pub mod fig_10_2;
 pub mod fig_10_29_31;
 pub mod fig_10_3;
 pub mod fig_10_4;
+pub mod fig_10_5;
 pub mod figure;
 
 pub use error::{FigureError, FigureResult};
@@ -70,6 +71,11 @@ pub const ALL: &[Entry] = &[
         id: "10.4",
         title: fig_10_4::TITLE,
         build: fig_10_4::figure,
+    },
+    Entry {
+        id: "10.5",
+        title: fig_10_5::TITLE,
+        build: fig_10_5::figure,
     },
     Entry {
         id: "dowski-cathey",

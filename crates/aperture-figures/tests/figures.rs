@@ -101,6 +101,23 @@ fn fig_10_4_log_asphere_flattens_the_axis() {
 }
 
 #[test]
+fn fig_10_5_log_asphere_extends_the_focus() {
+    let f = build("10.5").unwrap();
+    assert_all_hold(&f);
+    // N = 20: 16·400·W50 λ, W50 = 0.4429 (sinc² = 1/2)
+    let d = value(&f, "clear lens: factor-2 depth against 16N²λ·W50 (λ)");
+    assert!(
+        (d / (6400.0 * 0.4429) - 1.0).abs() < 0.01,
+        "clear depth {d} λ"
+    );
+    let factor = value(
+        &f,
+        "log asphere depth over clear lens depth (factor 2 rule)",
+    );
+    assert!(factor > 5.0, "factor {factor}");
+}
+
+#[test]
 fn dowski_cathey_invariance_and_collapse() {
     let f = build("dowski-cathey").unwrap();
     assert_all_hold(&f);

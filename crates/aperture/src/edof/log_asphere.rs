@@ -75,9 +75,77 @@ pub fn log_asphere_for_range(
     ])
 }
 
+/// The two phase terms of a Chi–George log asphere for a point at infinity:
+/// the zone at normalised radius ρ focuses at the image distance
+/// `d(ρ) = d_near + (d_far − d_near)·ρ²` behind a lens of focal length
+/// `focal_length_m` and aperture radius `aperture_radius_m`.
+///
+/// The zone's local focal length is `d(ρ)`, so the total paraxial phase is
+/// `W(ρ) = −(a²/λ)∫₀^ρ ρ'dρ'/d(ρ') = −(a²/(2λs))·ln(1 + s·ρ²/d_near)`,
+/// `s = d_far − d_near` (Chi & George, Opt. Lett. 26, 875 (2001); Brady
+/// §10.2.2, eq. 10.10). Removing the lens's own `−a²ρ²/(2λF)` leaves
+/// `a_w·ln(1 + b·ρ²) + c·ρ²` with `a_w = −a²/(2λs)`, `b = s/d_near`,
+/// `c = a²/(2λF)`: a [`PhaseTerm::LogAsphere`] and a [`PhaseTerm::Defocus`]
+/// (positive extra defocus moves the focus away from the lens, as in
+/// [`crate::propagation::hankel`]).
+///
+/// # Errors
+/// [`Error::InvalidInput`] for non-positive values or `near_m ≥ far_m`.
+pub fn log_asphere_for_image_range(
+    focal_length_m: f64,
+    aperture_radius_m: f64,
+    wavelength_m: f64,
+    near_m: f64,
+    far_m: f64,
+) -> Result<[PhaseTerm; 2]> {
+    require_positive("focal_length_m", focal_length_m)?;
+    require_positive("aperture_radius_m", aperture_radius_m)?;
+    require_positive("wavelength_m", wavelength_m)?;
+    require_positive("near_m", near_m)?;
+    if !(far_m.is_finite() && far_m > near_m) {
+        return Err(Error::invalid(
+            "far_m",
+            far_m,
+            "the far end must be finite and beyond the near end",
+        ));
+    }
+    let a2 = aperture_radius_m * aperture_radius_m;
+    let span = far_m - near_m;
+    Ok([
+        PhaseTerm::LogAsphere {
+            a_waves: -a2 / (2.0 * wavelength_m * span),
+            b: span / near_m,
+        },
+        PhaseTerm::Defocus {
+            w20_waves: a2 / (2.0 * wavelength_m * focal_length_m),
+        },
+    ])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn each_zone_focuses_at_its_image_distance() {
+        let (f, a, lam) = (0.32, 8e-3, 0.5e-6);
+        let (d1, d2) = (0.31, 0.33);
+        let terms = log_asphere_for_image_range(f, a, lam, d1, d2).unwrap();
+        let w = |r: f64| terms.iter().map(|t| t.waves(r, 0.0)).sum::<f64>();
+        for rho in [0.1f64, 0.4, 0.8, 1.0] {
+            let h = 1e-6;
+            let local = (w(rho + h) - w(rho - h)) / (2.0 * h) / (2.0 * rho);
+            // extra defocus that moves the lens's focus F to d: a²/(2λ)·(1/F − 1/d)
+            let d = d1 + (d2 - d1) * rho * rho;
+            let want = a * a / (2.0 * lam) * (1.0 / f - 1.0 / d);
+            assert!(
+                (local - want).abs() < 1e-4 * want.abs().max(1.0),
+                "ρ={rho}: {local} vs {want}"
+            );
+        }
+        assert!(log_asphere_for_image_range(f, a, lam, d2, d1).is_err());
+        assert!(log_asphere_for_image_range(f, -a, lam, d1, d2).is_err());
+    }
 
     #[test]
     fn each_zone_cancels_the_defocus_of_its_object() {
