@@ -118,6 +118,7 @@ pub fn figure() -> FigureResult<Figure> {
                 x: u.clone(),
                 y: mtf(alpha, *psi),
                 dashed,
+                points: false,
             })
             .collect()
     };
@@ -131,6 +132,7 @@ pub fn figure() -> FigureResult<Figure> {
             .map(|x| stationary_phase_mtf(ALPHA_RAD, x))
             .collect(),
         dashed: true,
+        points: false,
     });
     let axis_y = Axis::new("|H(u, ψ)|", "");
     Ok(Figure {

@@ -23,6 +23,14 @@ pub enum FigureError {
         /// The core's error.
         source: aperture::Error,
     },
+    /// The lens library refused a prescription of a figure.
+    #[error("figure {figure}: {reason}")]
+    Lens {
+        /// Figure id.
+        figure: &'static str,
+        /// The lens library's message.
+        reason: String,
+    },
 }
 
 /// Result of this crate.

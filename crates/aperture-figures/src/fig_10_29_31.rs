@@ -73,6 +73,7 @@ fn curve(label: &str, u: &[f64], y: &[f64], dashed: bool) -> Series {
         x: thin(u, THIN),
         y: thin(y, THIN),
         dashed,
+        points: false,
     }
 }
 

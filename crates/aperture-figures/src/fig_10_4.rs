@@ -184,6 +184,7 @@ fn panel(stem: &str, title: &str, c: &Case) -> Panel {
             x: c.x_lambda.clone(),
             y: row.iter().map(|v| v + offset * k as f64).collect(),
             dashed: false,
+            points: false,
         })
         .collect();
     Panel::Lines(LinePanel {

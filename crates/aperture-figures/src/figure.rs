@@ -165,6 +165,8 @@ pub struct Series {
     pub y: Vec<f64>,
     /// Drawn dashed (a reference or the comparison case).
     pub dashed: bool,
+    /// Drawn as unconnected dots (a spot diagram).
+    pub points: bool,
 }
 
 /// A chart of curves, one file (`<stem>.svg`, `<stem>.csv`).

@@ -23,6 +23,7 @@
 pub mod dowski_cathey;
 pub mod error;
 pub mod fig_10_2;
+pub mod fig_10_23_24;
 pub mod fig_10_29_31;
 pub mod fig_10_3;
 pub mod fig_10_4;
@@ -81,6 +82,16 @@ pub const ALL: &[Entry] = &[
         id: "dowski-cathey",
         title: dowski_cathey::TITLE,
         build: dowski_cathey::figure,
+    },
+    Entry {
+        id: "10.23",
+        title: fig_10_23_24::TITLE_23,
+        build: fig_10_23_24::figure_10_23,
+    },
+    Entry {
+        id: "10.24",
+        title: fig_10_23_24::TITLE_24,
+        build: fig_10_23_24::figure_10_24,
     },
     Entry {
         id: "10.29",

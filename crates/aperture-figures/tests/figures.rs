@@ -143,6 +143,19 @@ fn fig_10_29_to_31_reproduce_the_text() {
 }
 
 #[test]
+fn fig_10_23_24_spot_scales_and_airy_does_not() {
+    let f = build("10.23").unwrap();
+    assert_all_hold(&f);
+    assert_eq!(f.panels.len(), 2);
+    let f = build("10.24").unwrap();
+    assert_all_hold(&f);
+    for lens in ["LAC9 singlet", "Cooke triplet"] {
+        let p = value(&f, &format!("{lens}: exponent of the RMS spot against s"));
+        assert!((p - 1.0).abs() < 0.02, "{lens}: exponent {p}");
+    }
+}
+
+#[test]
 fn unknown_ids_are_typed_errors_listing_the_known() {
     let e = by_id("10.99").unwrap_err();
     let FigureError::UnknownId { id, known } = &e else {
