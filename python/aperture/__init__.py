@@ -173,3 +173,4 @@ def report(
 
 
 from . import cassi, edof, lens, multiaperture, sweep, tomography  # noqa: E402  (submodules use the names above)
+from . import figures  # noqa: E402

@@ -21,6 +21,7 @@
 //! - [`tomography`] — `radon`, `iradon` and the reconstructions of `aperture.tomography`.
 //! - [`cassi`] — CASSI simulation and reconstruction, with a Python denoiser hook.
 //! - [`lens`] — real lenses: `lens.trace`, `lens.scale`.
+//! - [`figures`] — Brady's chapter 10 figures: `figures.ids`, `figures.figure`.
 
 #[cfg(not(target_env = "msvc"))]
 pub mod allocator;
@@ -28,6 +29,7 @@ pub mod arrays;
 pub mod cassi;
 pub mod design;
 pub mod errors;
+pub mod figures;
 pub mod lens;
 pub mod optics;
 pub mod progress;
@@ -73,5 +75,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(cassi::cassi_reconstruct_native, m)?)?;
     m.add_function(wrap_pyfunction!(lens::lens_trace_native, m)?)?;
     m.add_function(wrap_pyfunction!(lens::lens_scale_native, m)?)?;
+    m.add_function(wrap_pyfunction!(figures::figure_ids, m)?)?;
+    m.add_function(wrap_pyfunction!(figures::figure_native, m)?)?;
     Ok(())
 }

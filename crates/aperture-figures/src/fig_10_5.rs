@@ -130,7 +130,7 @@ pub fn figure() -> FigureResult<Figure> {
     Ok(Figure {
         id: ID.into(),
         title: TITLE.into(),
-        caption: format!("Irradiance through the axis of the focal region of a logarithmic asphere (top) and of the clear lens with the same aperture (bottom), a = 16,000 λ, F = 640,000 λ (f/20), for a point at infinity; z from the paraxial focus. The asphere's zones focus along a line segment: its on-axis irradiance stays within a factor 2 of its peak over {:.0} λ, {factor:.1} times the clear lens's {:.0} λ, at about {:.0} % of the clear lens's peak. Computed by the Hankel integral of the radial pupil; the FFT path agrees on axis to {:.1} % of the peak. Reconstructed: the designed range F ± 20,000 λ. Log scale over three decades.", depth / LAMBDA_M, depth_clear / LAMBDA_M, peak * 100.0, worst * 100.0),
+        caption: format!("Irradiance through the axis of the focal region of a logarithmic asphere (left) and of the clear lens with the same aperture (right), a = 16,000 λ, F = 640,000 λ (f/20), for a point at infinity; z from the paraxial focus. The asphere's zones focus along a line segment: its on-axis irradiance stays within a factor 2 of its peak over {:.0} λ, {factor:.1} times the clear lens's {:.0} λ, at about {:.0} % of the clear lens's peak. Computed by the Hankel integral of the radial pupil; the FFT path agrees on axis to {:.3} % of the peak. Reconstructed: the designed range F ± 20,000 λ. Log scale over three decades.", depth / LAMBDA_M, depth_clear / LAMBDA_M, peak * 100.0, worst * 100.0),
         parameters: vec![
             Parameter::given("aperture_radius_lambda", RADIUS_LAMBDA, "λ", "a = 16,000 λ"),
             Parameter::given("focal_length_lambda", FOCAL_LENGTH_LAMBDA, "λ", "F = 640,000 λ"),

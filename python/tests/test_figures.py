@@ -1,0 +1,48 @@
+"""aperture.figures: every figure's checks hold from Python, with the
+numbers of the chapter's claims, and the data come as numpy arrays."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import aperture
+
+
+def check(fig, name):
+    for c in fig["checks"]:
+        if c["name"] == name:
+            return c
+    raise KeyError(name)
+
+
+def test_ids_and_unknown():
+    ids = aperture.figures.ids()
+    assert ids[:3] == ["10.2", "10.3", "10.4"]
+    assert "dowski-cathey" in ids and "10.31" in ids
+    with pytest.raises(ValueError, match="10.2"):
+        aperture.figures.figure("10.99")
+
+
+def test_airy_depth_ratio_and_maps():
+    f = aperture.figures.figure("10.2")
+    assert all(c["holds"] for c in f["checks"])
+    r = check(f, "depth ratio Δx = 4 λ / 2 λ")["value"]
+    assert abs(r / 4.0 - 1.0) < 0.02
+    (panel,) = f["panels"]
+    assert panel["kind"] == "maps" and panel["x"]["unit"] == "λ"
+    m = panel["maps"][0]
+    assert isinstance(m["values"], np.ndarray)
+    assert m["values"].shape == (m["y"].size, m["x"].size)
+    # normalised to 1 on axis at focus, the middle of the grid
+    assert abs(m["values"][m["y"].size // 2, m["x"].size // 2] - 1.0) < 1e-9
+
+
+def test_psf_against_defocus_curves():
+    f = aperture.figures.figure("10.4")
+    assert all(c["holds"] for c in f["checks"])
+    assert check(f, "clear: u_z F of the best-focus curve")["value"] == 0.0
+    a = f["panels"][0]
+    assert len(a["series"]) == 13
+    assert isinstance(a["series"][0]["y"], np.ndarray)
+    assert any(p["reconstructed"] for p in f["parameters"])
