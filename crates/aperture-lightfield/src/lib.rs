@@ -31,3 +31,5 @@ pub mod refocus;
 
 pub use depth::{estimate_depth, DepthEstimate, DepthSearch};
 pub use refocus::{all_in_focus, focal_stack, refocus, AllInFocus, FocalStack};
+pub mod reconstruct;
+pub use reconstruct::{reconstruct, Method, Volume};
