@@ -93,6 +93,10 @@ pub enum Command {
     ///
     /// Example: aperture lens-scale examples/singlet_lac9.toml --scales 1,4,16,64 --f-numbers 4,6,8,12,16,24
     LensScale(LensScaleArgs),
+    /// Light fields from a camera array: refocus after capture, depth by
+    /// matching the frames, a volume of depth planes.
+    #[command(subcommand)]
+    Lightfield(crate::commands::lightfield::LightfieldCommand),
 }
 
 /// `aperture dof`.

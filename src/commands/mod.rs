@@ -6,6 +6,7 @@ mod dof;
 pub(crate) mod edof;
 mod init;
 mod lens;
+pub(crate) mod lightfield;
 pub(crate) mod multiaperture;
 mod psf;
 mod report;
@@ -58,6 +59,7 @@ pub fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Tomography(c) => tomography::run(&c),
+        Command::Lightfield(c) => lightfield::run(&c),
     }
 }
 

@@ -17,6 +17,7 @@ pub mod edof;
 pub mod error;
 pub mod images;
 pub mod lens;
+pub mod lightfield;
 pub mod multiaperture;
 mod schema;
 

@@ -50,3 +50,4 @@ pub mod tomography;
 pub use error::{WorkflowError, WorkflowResult};
 pub use progress::{Progress, Silent};
 pub mod cassi;
+pub mod lightfield;
