@@ -33,3 +33,7 @@ pub use depth::{estimate_depth, DepthEstimate, DepthSearch};
 pub use refocus::{all_in_focus, focal_stack, refocus, AllInFocus, FocalStack};
 pub mod reconstruct;
 pub use reconstruct::{reconstruct, Method, Volume};
+pub mod optics;
+pub use optics::LensletOptics;
+pub mod occlusion;
+pub use occlusion::occluding_views;

@@ -337,6 +337,34 @@ impl LightFieldOperator {
         Ok(self.adjoint_planes(&specs, &planes))
     }
 
+    /// Plane `p`'s image `img` as each view sees it: `S(s_kp)·H_p·img` for
+    /// every `k` (the building block of the occluding model).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for `p ≥ P` or an image of another size.
+    pub fn plane_views(&self, p: usize, img: &Array2<f64>) -> Result<Vec<Array2<f64>>> {
+        if p >= self.planes() {
+            return Err(Error::invalid(
+                "plane",
+                p,
+                format!("must be below {}", self.planes()),
+            ));
+        }
+        self.check("image", std::slice::from_ref(img), 1)?;
+        let mut spec = self.spectra(std::slice::from_ref(img)).remove(0);
+        if let Some(o) = &self.otfs[p] {
+            spec.iter_mut().zip(o).for_each(|(s, o)| *s *= o);
+        }
+        let out = (0..self.views)
+            .map(|k| {
+                let mut acc = vec![Complex64::default(); spec.len()];
+                self.accumulate(&mut acc, &spec, self.shifts[p][k], false);
+                acc
+            })
+            .collect();
+        Ok(self.images(out))
+    }
+
     /// `A_kᵀ y_k`: the adjoint of view `k` alone.
     ///
     /// # Errors
