@@ -102,3 +102,82 @@ fn iterations_reduce_the_data_residual() {
     assert!(reconstruct(&op, &views, Method::Sart { relaxation: 2.5 }, 1, false).is_err());
     assert!(reconstruct(&op, &views, Method::Cgls, 0, false).is_err());
 }
+
+/// CGLS minimises the residual over the Krylov space `K_k(AᵀA, Aᵀy)`, which
+/// also holds the k-th SIRT (Landweber) iterate from zero: CGLS-k is never
+/// worse, and on this limited-angle slice it is far better.
+#[test]
+fn cgls_beats_sirt_at_equal_iterations() {
+    let op = setup(15.0);
+    let mut truth = point(40, 30);
+    truth[90][[0, 100]] = 0.5;
+    truth[64][[0, 64]] = 0.7;
+    let views = op.forward(&truth).unwrap();
+    for k in [3, 10] {
+        let cg = reconstruct(&op, &views, Method::Cgls, k, false)
+            .unwrap()
+            .relative_residual;
+        let sirt = reconstruct(&op, &views, Method::Sirt { relaxation: 1.9 }, k, false)
+            .unwrap()
+            .relative_residual;
+        println!("{k} iterations: CGLS {cg:.4}, SIRT {sirt:.4}");
+        assert!(cg <= sirt + 1e-12, "{cg} vs {sirt}");
+    }
+}
+
+fn dotv(a: &[Array2<f64>], b: &[Array2<f64>]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x * y).sum()).sum()
+}
+
+/// CGLS-k equals the Krylov optimum computed independently: the basis
+/// `g, (AᵀA)g, (AᵀA)²g` (`g = Aᵀy`) and the 3×3 normal equations of
+/// `min_c ‖A·V·c − y‖` solved by Cramer's rule.
+#[test]
+fn cgls_reaches_the_krylov_optimum() {
+    let op = setup(15.0);
+    let mut truth = point(40, 30);
+    truth[90][[0, 100]] = 0.5;
+    let y = op.forward(&truth).unwrap();
+    let mut basis = vec![op.adjoint(&y).unwrap()];
+    for _ in 1..3 {
+        let next = op
+            .adjoint(&op.forward(basis.last().unwrap()).unwrap())
+            .unwrap();
+        basis.push(next);
+    }
+    let av: Vec<Vec<Array2<f64>>> = basis.iter().map(|v| op.forward(v).unwrap()).collect();
+    let m: Vec<Vec<f64>> = (0..3)
+        .map(|i| (0..3).map(|j| dotv(&av[i], &av[j])).collect())
+        .collect();
+    let b: Vec<f64> = (0..3).map(|i| dotv(&av[i], &y)).collect();
+    let det = |m: &Vec<Vec<f64>>| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det(&m);
+    let c: Vec<f64> = (0..3)
+        .map(|col| {
+            let mut mc = m.clone();
+            for r in 0..3 {
+                mc[r][col] = b[r];
+            }
+            det(&mc) / d
+        })
+        .collect();
+    let mut r: Vec<Array2<f64>> = y.clone();
+    for (ci, avi) in c.iter().zip(&av) {
+        for (r, a) in r.iter_mut().zip(avi) {
+            r.scaled_add(-ci, a);
+        }
+    }
+    let optimum = dotv(&r, &r).sqrt() / dotv(&y, &y).sqrt();
+    let cg = reconstruct(&op, &y, Method::Cgls, 3, false)
+        .unwrap()
+        .relative_residual;
+    println!("CGLS-3 residual {cg:.6}, Krylov optimum {optimum:.6}");
+    assert!(
+        (cg - optimum).abs() < 1e-6 * optimum.max(1e-3),
+        "{cg} vs {optimum}"
+    );
+}
