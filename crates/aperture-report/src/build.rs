@@ -184,6 +184,11 @@ pub fn build_report(
     if !spec.arrays.is_empty() {
         progress.stage("superresolution of the acceptance array", 0);
         extras.push(superres());
+        for (k, m) in spec.arrays.iter().enumerate() {
+            if let Some(sec) = lightfield(m, k) {
+                extras.push(sec);
+            }
+        }
     }
     progress.advance(1);
     progress.stage("plots and page", 0);
@@ -237,6 +242,35 @@ fn superres() -> ReportSection {
         sections::superres::section(&c)
     };
     computed().unwrap_or_else(|e| sections::superres::not_computed(&e.to_string()))
+}
+
+/// The light-field section of an array with a `[camera]` and its lens
+/// pitch (`None` otherwise); a failure becomes a paragraph of the section.
+fn lightfield(m: &MultiapertureDesign, k: usize) -> Option<ReportSection> {
+    let c = m.camera.as_ref()?;
+    c.lens_pitch_m?;
+    let tag = k.to_string();
+    let computed = || -> ReportResult<ReportSection> {
+        let camera = aperture_io::images::embedded_camera()?;
+        let (scene, _) =
+            aperture::imaging::centre_crop(&camera, SUPERRES_FINE_SIDE, SUPERRES_FINE_SIDE);
+        let demo = aperture_workflows::lightfield::demo(m, &scene, &m.name)?;
+        sections::lightfield::section(&demo, &tag)
+    };
+    Some(computed().unwrap_or_else(|e| ReportSection {
+        section: crate::html::Section {
+            id: format!("{}-{tag}", sections::lightfield::ID),
+            title: sections::lightfield::TITLE.into(),
+            blocks: vec![crate::html::Block::Text(format!("not computed: {e}"))],
+        },
+        files: Vec::new(),
+        console: vec![format!("light-field section not computed: {e}")],
+        json: (
+            format!("lightfield_{tag}"),
+            serde_json::json!({ "error": e.to_string() }),
+        ),
+        after: Some("superres"),
+    }))
 }
 
 /// Every section of the computed results, in page order.

@@ -461,6 +461,122 @@ pub fn reconstruct(spec: &ReconstructSpec) -> WorkflowResult<ReconstructResult> 
     })
 }
 
+/// One row of the depth-resolution table: at range `z`, the disparity on
+/// the longest baseline `B = (n−1)·√2·p` and the depth step that a
+/// disparity error of `δ` px on it means, `Δz = z²·δ·Δ/(B·f)`.
+#[derive(Debug, Clone, Serialize)]
+pub struct ResolutionRow {
+    /// Range (m).
+    #[serde(serialize_with = "sig")]
+    pub range_m: f64,
+    /// Disparity on the longest baseline (px).
+    #[serde(serialize_with = "sig")]
+    pub disparity_longest_px: f64,
+    /// Depth step for a disparity error of [`RESOLUTION_STEP_PX`] (m).
+    #[serde(serialize_with = "sig")]
+    pub depth_step_m: f64,
+}
+
+/// The disparity error of the resolution table (px): a tenth of a pixel.
+pub const RESOLUTION_STEP_PX: f64 = 0.1;
+
+/// The ranges of the demonstration scene's three planes (m).
+pub const DEMO_PLANES_M: [f64; 3] = [2.2, 3.1, 4.6];
+
+/// The light field of a design on a simulated three-plane scene: what the
+/// report shows.
+#[derive(Debug, Clone, Serialize)]
+pub struct LightfieldDemo {
+    /// The design's name.
+    pub design: String,
+    /// The camera.
+    pub camera: CameraSummary,
+    /// Depth resolution against range.
+    pub resolution: Vec<ResolutionRow>,
+    /// The planes of the scene (thirds of the columns, left to right, m).
+    pub planes_m: Vec<f64>,
+    /// Median estimated range per plane (m).
+    pub estimated_planes_m: Vec<f64>,
+    /// The depth search.
+    pub depth: DepthResult,
+    /// The refocus strip: ranges (m) and images.
+    #[serde(skip)]
+    pub strip: Vec<(f64, Array2<f64>)>,
+}
+
+/// The depth-resolution table of `a` at `ranges_m`.
+pub fn resolution(a: &LensletArray, ranges_m: &[f64]) -> Vec<ResolutionRow> {
+    let b = (a.views_per_axis as f64 - 1.0).max(1.0) * std::f64::consts::SQRT_2;
+    ranges_m
+        .iter()
+        .map(|&z| ResolutionRow {
+            range_m: z,
+            disparity_longest_px: b * a.px_per_diopter() / z,
+            depth_step_m: z * z * RESOLUTION_STEP_PX / (b * a.px_per_diopter()),
+        })
+        .collect()
+}
+
+/// Simulates the design (with `[camera]`) looking at `scene` (on the fine
+/// grid) split into three planes at [`DEMO_PLANES_M`], then refocuses at
+/// each plane and estimates the depth.
+///
+/// # Errors
+/// As [`lenslet_array`], the capture, [`refocus`] and [`depth`].
+pub fn demo(
+    d: &MultiapertureDesign,
+    scene: &Array2<f64>,
+    file: &str,
+) -> WorkflowResult<LightfieldDemo> {
+    let array = lenslet_array(d, file)?;
+    let (rows, cols) = scene.dim();
+    let r = crate::tombo::scale_of(d)?;
+    let (design, _) = crate::tombo::design_for(d, (rows / r, cols / r), 1)?;
+    let fine = design.fine_dim()?;
+    let scene = aperture::imaging::centre_crop(scene, fine.0, fine.1).0;
+    let z = Array2::from_shape_fn(fine, |(_, j)| DEMO_PLANES_M[(j * 3 / fine.1).min(2)]);
+    let n = array.views_per_axis;
+    let par = aperture::superres::Parallax::grid(
+        n,
+        array.lens_pitch_m,
+        array.focal_m,
+        array.pixel_pitch_m,
+    );
+    let frames = aperture::superres::simulate_with_depth(&design, &scene, &z, &par)?.frames;
+    let stack = aperture_lightfield::focal_stack(&array, &frames, &DEMO_PLANES_M)?;
+    let search = DepthSearch::between(1.8, 6.0);
+    let dep = depth(&DepthSpec {
+        array: array.clone(),
+        frames,
+        search,
+    })?;
+    let w = dep.depth_m.ncols();
+    let estimated_planes_m = (0..3)
+        .map(|p| {
+            let (c0, c1) = (p * w / 3 + w / 16, ((p + 1) * w / 3).saturating_sub(w / 16));
+            median(
+                dep.depth_m
+                    .columns()
+                    .into_iter()
+                    .skip(c0)
+                    .take(c1.saturating_sub(c0))
+                    .flat_map(|c| c.to_vec())
+                    .filter(|z| z.is_finite())
+                    .collect(),
+            )
+        })
+        .collect();
+    Ok(LightfieldDemo {
+        design: d.name.clone(),
+        camera: CameraSummary::of(&array),
+        resolution: resolution(&array, &[1.0, 2.0, 3.0, 5.0, 10.0, 20.0]),
+        planes_m: DEMO_PLANES_M.to_vec(),
+        estimated_planes_m,
+        depth: dep,
+        strip: DEMO_PLANES_M.iter().copied().zip(stack.planes).collect(),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
