@@ -19,7 +19,7 @@ Restoration: :func:`wiener`, :func:`richardson_lucy`, :func:`tv_deconvolve`,
 :func:`superres`. Studies: :mod:`aperture.multiaperture`,
 :mod:`aperture.edof`, :func:`report`. Design sweeps (points for Dask or any
 executor, the local runner, the merged table): :mod:`aperture.sweep`.
-Tomography: :mod:`aperture.tomography`.
+Tomography: :mod:`aperture.tomography`. Light fields: :mod:`aperture.lightfield`.
 """
 
 from __future__ import annotations
@@ -72,6 +72,7 @@ __all__ = [
     "cassi",
     "lens",
     "__version__",
+    "lightfield",
 ]
 
 
@@ -173,3 +174,4 @@ def report(
 
 
 from . import cassi, edof, lens, multiaperture, sweep, tomography  # noqa: E402  (submodules use the names above)
+from . import lightfield  # noqa: E402

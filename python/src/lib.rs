@@ -29,6 +29,7 @@ pub mod cassi;
 pub mod design;
 pub mod errors;
 pub mod lens;
+pub mod lightfield;
 pub mod optics;
 pub mod progress;
 pub mod restore;
@@ -73,5 +74,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(cassi::cassi_reconstruct_native, m)?)?;
     m.add_function(wrap_pyfunction!(lens::lens_trace_native, m)?)?;
     m.add_function(wrap_pyfunction!(lens::lens_scale_native, m)?)?;
+    m.add_function(wrap_pyfunction!(lightfield::lightfield_refocus_native, m)?)?;
+    m.add_function(wrap_pyfunction!(lightfield::lightfield_depth_native, m)?)?;
+    m.add_function(wrap_pyfunction!(
+        lightfield::lightfield_reconstruct_native,
+        m
+    )?)?;
     Ok(())
 }
