@@ -99,6 +99,10 @@ pub enum Command {
     ///
     /// Example: aperture figures --only 10.2,10.4 --out figures
     Figures(FiguresArgs),
+    /// Light fields from a camera array: refocus after capture, depth by
+    /// matching the frames, a volume of depth planes.
+    #[command(subcommand)]
+    Lightfield(crate::commands::lightfield::LightfieldCommand),
 }
 
 /// `aperture dof`.

@@ -31,6 +31,7 @@ pub mod design;
 pub mod errors;
 pub mod figures;
 pub mod lens;
+pub mod lightfield;
 pub mod optics;
 pub mod progress;
 pub mod restore;
@@ -77,5 +78,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(lens::lens_scale_native, m)?)?;
     m.add_function(wrap_pyfunction!(figures::figure_ids, m)?)?;
     m.add_function(wrap_pyfunction!(figures::figure_native, m)?)?;
+    m.add_function(wrap_pyfunction!(lightfield::lightfield_refocus_native, m)?)?;
+    m.add_function(wrap_pyfunction!(lightfield::lightfield_depth_native, m)?)?;
+    m.add_function(wrap_pyfunction!(
+        lightfield::lightfield_reconstruct_native,
+        m
+    )?)?;
     Ok(())
 }

@@ -7,6 +7,7 @@ pub(crate) mod edof;
 mod figures;
 mod init;
 mod lens;
+pub(crate) mod lightfield;
 pub(crate) mod multiaperture;
 mod psf;
 mod report;
@@ -60,6 +61,7 @@ pub fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Tomography(c) => tomography::run(&c),
+        Command::Lightfield(c) => lightfield::run(&c),
     }
 }
 
