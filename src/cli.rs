@@ -127,6 +127,12 @@ pub struct PsfArgs {
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// A lens design ([lens]): the field angle in degrees (default: its first).
+    #[arg(long, allow_hyphen_values = true)]
+    pub field_deg: Option<f64>,
+    /// A lens design ([lens]): samples across its OPD map and the FFT pupil.
+    #[arg(long, default_value_t = aperture_workflows::lens_imaging::DEFAULT_OPD_SAMPLES)]
+    pub opd_samples: usize,
 }
 
 /// `aperture through-focus`.
@@ -146,6 +152,12 @@ pub struct ThroughFocusArgs {
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// A lens design ([lens]): the field angle in degrees (default: its first).
+    #[arg(long, allow_hyphen_values = true)]
+    pub field_deg: Option<f64>,
+    /// A lens design ([lens]): samples across its OPD map and the FFT pupil.
+    #[arg(long, default_value_t = aperture_workflows::lens_imaging::DEFAULT_OPD_SAMPLES)]
+    pub opd_samples: usize,
 }
 
 /// `aperture report`.

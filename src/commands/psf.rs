@@ -5,14 +5,28 @@ use super::print_warnings;
 use crate::cli::PsfArgs;
 use crate::output::{ensure_dir, write_json, write_text};
 use anyhow::Result;
+use aperture_io::lens::ImagingOrLens;
+use aperture_workflows::lens_imaging::lens_psf;
 use aperture_workflows::psf::{psf, PsfSpec};
 
 pub fn run(a: &PsfArgs, max_memory_gb: f64) -> Result<()> {
-    let design = aperture_io::design::load(&a.design)?;
-    let r = psf(&PsfSpec {
-        design: design.clone(),
-        max_memory_gb,
-    })?;
+    let (name, r) = match aperture_io::lens::load_imaging_or_lens(&a.design)? {
+        ImagingOrLens::Imaging(design) => (
+            design.name.clone(),
+            psf(&PsfSpec {
+                design: *design,
+                max_memory_gb,
+            })?,
+        ),
+        ImagingOrLens::Lens(lens) => (
+            lens.name.clone(),
+            lens_psf(
+                &lens,
+                &super::lens::lens_pupil(a.field_deg, a.opd_samples),
+                max_memory_gb,
+            )?,
+        ),
+    };
     let summary = serde_json::to_value(&r.summary)?;
     ensure_dir(&a.out)?;
     aperture_io::arrays::write_npy2(&a.out.join("psf.npy"), &r.psf.data)?;
@@ -23,7 +37,7 @@ pub fn run(a: &PsfArgs, max_memory_gb: f64) -> Result<()> {
     if a.json {
         crate::say!("{summary}");
     } else {
-        crate::say!("design          {}", design.name);
+        crate::say!("design          {name}");
         crate::say!("strehl          {:.5}", r.psf.strehl);
         crate::say!(
             "psf sample      {:.4} µm  ({}×{} grid)",

@@ -26,7 +26,8 @@ impl Progress for Bar {
 }
 
 /// Reads the design files: those with a `[multiaperture]` section are
-/// lenslet arrays, the others imaging designs.
+/// lenslet arrays, those with `[lens]` traced lenses (at their first field
+/// and primary wavelength), the others imaging designs.
 fn load(paths: &[std::path::PathBuf]) -> Result<(Vec<Design>, Vec<MultiapertureDesign>)> {
     let (mut designs, mut arrays) = (Vec::new(), Vec::new());
     for p in paths {
@@ -36,6 +37,15 @@ fn load(paths: &[std::path::PathBuf]) -> Result<(Vec<Design>, Vec<MultiapertureD
         })?;
         if text.lines().any(|l| l.trim() == "[multiaperture]") {
             arrays.push(aperture_io::multiaperture::load(p)?);
+        } else if aperture_io::lens::is_lens_design(&text) {
+            let lens = aperture_io::lens::load(p)?;
+            designs.push(aperture_workflows::lens_imaging::imaging_design(
+                &lens,
+                &super::lens::lens_pupil(
+                    None,
+                    aperture_workflows::lens_imaging::DEFAULT_OPD_SAMPLES,
+                ),
+            )?);
         } else {
             designs.push(aperture_io::design::load(p)?);
         }

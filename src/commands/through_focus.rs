@@ -6,6 +6,7 @@ use super::print_warnings;
 use crate::cli::ThroughFocusArgs;
 use crate::output::{ensure_dir, write_json, write_text};
 use anyhow::{bail, Context, Result};
+use aperture_io::lens::ImagingOrLens;
 use aperture_workflows::through_focus::{through_focus, Planes, Range, ThroughFocusSpec};
 
 /// Parses `START:STOP:COUNT`.
@@ -28,7 +29,13 @@ pub fn parse_range(flag: &str, s: &str) -> Result<Range> {
 }
 
 pub fn run(a: &ThroughFocusArgs, max_memory_gb: f64) -> Result<()> {
-    let design = aperture_io::design::load(&a.design)?;
+    let design = match aperture_io::lens::load_imaging_or_lens(&a.design)? {
+        ImagingOrLens::Imaging(design) => *design,
+        ImagingOrLens::Lens(lens) => aperture_workflows::lens_imaging::imaging_design(
+            &lens,
+            &super::lens::lens_pupil(a.field_deg, a.opd_samples),
+        )?,
+    };
     let planes = match (&a.w20, &a.dz_um) {
         (Some(s), None) => Planes::W20Waves(parse_range("--w20", s)?),
         (None, Some(s)) => Planes::ImageShiftUm(parse_range("--dz-um", s)?),

@@ -39,6 +39,9 @@ pub struct LensSection {
     pub primary_wavelength_nm: Option<Spanned<f64>>,
     /// Object distance before the first vertex, mm, or `inf` (default).
     pub object_distance_mm: Option<Spanned<f64>>,
+    /// Relative weights of `wavelengths_nm` for the polychromatic PSF
+    /// (default: equal).
+    pub weights: Option<Spanned<Vec<f64>>>,
     /// `[[lens.surface]]`, in order from the object.
     pub surface: Option<Vec<Spanned<SurfaceSection>>>,
 }
@@ -71,6 +74,37 @@ pub struct LensDesign {
     pub name: String,
     /// The prescription, ready to trace.
     pub lens: Lens,
+    /// One relative weight (> 0) per wavelength of the lens, for the
+    /// polychromatic PSF; equal when the file gives none.
+    pub weights: Vec<f64>,
+}
+
+/// A design file of the imaging kind (`[optics]` + `[pupil]`) or a lens
+/// prescription (`[lens]`): what `psf`, `through-focus` and `report` accept.
+#[derive(Debug, Clone)]
+pub enum ImagingOrLens {
+    /// An idealised pupil.
+    Imaging(Box<crate::design::Design>),
+    /// A traced lens.
+    Lens(Box<LensDesign>),
+}
+
+/// Reads a design file of either kind, told apart by its `[lens]` section.
+///
+/// # Errors
+/// As [`load`] or [`crate::design::load`].
+pub fn load_imaging_or_lens(path: &Path) -> Result<ImagingOrLens, IoError> {
+    let (text, base, stem) = crate::design::read_text(path)?;
+    let design_error = |problems| IoError::Design {
+        path: path.display().to_string(),
+        problems,
+    };
+    if is_lens_design(&text) {
+        let d = parse(&text, &stem).map_err(design_error)?;
+        return Ok(ImagingOrLens::Lens(Box::new(d)));
+    }
+    let d = crate::design::parse(&text, &base, &stem).map_err(design_error)?;
+    Ok(ImagingOrLens::Imaging(Box::new(d)))
 }
 
 /// True when `text` holds a `[lens]` section (a lens design).
@@ -113,6 +147,10 @@ pub fn parse(text: &str, default_name: &str) -> Result<LensDesign, Vec<Diagnosti
         problems: reader.problems,
     };
     let spec = raw.as_ref().and_then(|r| c.lens(r.lens.as_ref()));
+    let weights = match (&spec, raw.as_ref().and_then(|r| r.lens.as_ref())) {
+        (Some((sp, _)), Some(sec)) => c.weights(sec.get_ref(), sp.wavelengths_nm.len()),
+        _ => Vec::new(),
+    };
     let mut problems = c.problems;
     let (Some(raw), Some((spec, lines)), true) = (raw, spec, problems.is_empty()) else {
         problems.sort_by_key(|d| d.line.unwrap_or(usize::MAX));
@@ -122,6 +160,7 @@ pub fn parse(text: &str, default_name: &str) -> Result<LensDesign, Vec<Diagnosti
     Ok(LensDesign {
         name: raw.name.clone().unwrap_or_else(|| default_name.to_string()),
         lens,
+        weights,
     })
 }
 
@@ -203,6 +242,27 @@ impl Check<'_> {
             }
         }
         xs
+    }
+
+    /// `lens.weights`: one positive finite weight per wavelength (equal
+    /// weights when absent).
+    fn weights(&mut self, s: &LensSection, waves: usize) -> Vec<f64> {
+        let Some(v) = &s.weights else {
+            return vec![1.0; waves];
+        };
+        let ws = self.list("lens.weights", v, f64::MIN_POSITIVE, 1e12, "");
+        if ws.len() != waves {
+            let line = self.line(v);
+            self.problems.push(Diagnostic::invalid(
+                "lens.weights",
+                line,
+                format!(
+                    "{} weights for {waves} wavelengths: give one weight per entry of wavelengths_nm",
+                    ws.len()
+                ),
+            ));
+        }
+        ws
     }
 
     /// `[lens]` and its surfaces.

@@ -79,6 +79,73 @@ pub fn opd_map(
     n: usize,
     focus_shift_mm: f64,
 ) -> Result<OpdMap> {
+    opd_map_about(
+        lens,
+        fo,
+        field_deg,
+        wavelength_nm,
+        n,
+        Reference::Chief(focus_shift_mm),
+    )
+}
+
+/// The centre of the reference sphere.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Reference {
+    /// The map's own chief ray, moved along it by this focus shift (mm, +
+    /// away from the lens) from the image plane: tilt-free by construction.
+    Chief(f64),
+    /// A fixed point `(x, y, z)` in mm, `z` from the image plane: for
+    /// several wavelengths referred to one image point (the primary
+    /// wavelength's chief ray), so that lateral colour is kept as tilt.
+    Point([f64; 3]),
+}
+
+/// Where the chief ray of one field and wavelength meets the plane at
+/// `focus_shift_mm` from the image plane, `(x, y, z)` mm (`z` = the shift).
+///
+/// # Errors
+/// As [`opd_map`].
+pub fn chief_point_mm(
+    lens: &Lens,
+    fo: &FirstOrder,
+    field_deg: f64,
+    wavelength_nm: f64,
+    focus_shift_mm: f64,
+) -> Result<[f64; 3]> {
+    let tracer = Tracer::new(lens, wavelength_nm);
+    let launcher = Launcher::aimed(lens, fo, &tracer, field_deg)?;
+    let mut chief = launcher.ray(0.0, 0.0);
+    if !tracer.trace(&mut chief).is_valid() {
+        return Err(LensError::NoValidRays {
+            field_deg,
+            wavelength_nm,
+            missed: 0,
+            tir: 0,
+            clipped: 0,
+            first_surface: 0,
+        });
+    }
+    let (p, d) = (chief.p, chief.d);
+    let t = focus_shift_mm / d[2];
+    Ok([p[0] + t * d[0], p[1] + t * d[1], focus_shift_mm])
+}
+
+/// The OPD map of one field and wavelength about the reference sphere
+/// centred on `reference` and passing through the point where this
+/// wavelength's chief ray crosses the paraxial exit-pupil plane (see the
+/// module docs; [`opd_map`] is the chief-ray case).
+///
+/// # Errors
+/// As [`opd_map`].
+pub fn opd_map_about(
+    lens: &Lens,
+    fo: &FirstOrder,
+    field_deg: f64,
+    wavelength_nm: f64,
+    n: usize,
+    reference: Reference,
+) -> Result<OpdMap> {
     let tracer = Tracer::new(lens, wavelength_nm);
     let launcher = Launcher::aimed(lens, fo, &tracer, field_deg)?;
     let z_xp = fo
@@ -103,7 +170,10 @@ pub fn opd_map(
     let ni = tracer.n_image();
     let (p, d) = (chief.p, chief.d);
     let along = |dz: f64| [p[0] + dz / d[2] * d[0], p[1] + dz / d[2] * d[1], dz];
-    let c = along(focus_shift_mm);
+    let c = match reference {
+        Reference::Chief(shift) => along(shift),
+        Reference::Point(q) => q,
+    };
     let e = along(z_xp);
     let radius = ((e[0] - c[0]).powi(2) + (e[1] - c[1]).powi(2) + (e[2] - c[2]).powi(2)).sqrt();
     let before = (e[0] - c[0]) * d[0] + (e[1] - c[1]) * d[1] + (e[2] - c[2]) * d[2] < 0.0;

@@ -15,7 +15,6 @@ use crate::table::{header, sig};
 use crate::{WorkflowError, WorkflowResult};
 use aperture::otf::mtf_of_psf;
 use aperture::psf::{check_system_sampling, system_psf, Psf};
-use aperture::pupil::map::SampledMap;
 use aperture::pupil::{PhaseTerm, Pupil};
 use aperture::system::System;
 use aperture_io::lens::LensDesign;
@@ -483,7 +482,7 @@ fn wavefront(spec: &LensSpec, fo: &FirstOrder) -> WorkflowResult<(OpdSummary, Ar
     );
     let map = opd_map(lens, fo, field, lam, n, 0.0)?;
     let data = Array2::from_shape_vec((n, n), map.waves.clone()).expect("n × n samples");
-    let pupil = Pupil::circle().with(PhaseTerm::Map(SampledMap { data: data.clone() }));
+    let pupil = Pupil::circle().with(PhaseTerm::Map(crate::lens_imaging::phase_map(&map)));
     let sys = System::new(
         lam * 1e-9,
         fo.efl_mm.abs() * 1e-3,

@@ -28,6 +28,7 @@
 //! - [`tomography`]: parallel-beam projection tomography (Radon transform, FBP, SART, SIRT, CGLS, TV).
 //! - [`lens`]: a traced lens prescription: first order, Seidel, spots, fans, OPD → PSF/MTF.
 //! - [`lens_scale`]: Brady's lens-scale law: best-focus spot and Strehl against scale and f-number.
+//! - [`lens_imaging`]: a traced lens as an imaging design (its OPD as the pupil phase), and its polychromatic PSF.
 #![deny(missing_docs)]
 
 pub mod characterise;
@@ -50,3 +51,4 @@ pub mod tomography;
 pub use error::{WorkflowError, WorkflowResult};
 pub use progress::{Progress, Silent};
 pub mod cassi;
+pub mod lens_imaging;

@@ -166,6 +166,14 @@ pub fn psf(spec: &PsfSpec) -> WorkflowResult<PsfResult> {
     let sys = &design.system;
     memory::check("the PSF", memory::psf_bytes(sys), spec.max_memory_gb)?;
     let psf = system_psf(sys, 0.0)?;
+    Ok(psf_result(design, psf))
+}
+
+/// The MTF, metrics and tables of a PSF computed for `design` (its
+/// wavelengths, f-number, detector and MTF frequencies), whichever way the
+/// PSF was made.
+pub fn psf_result(design: &Design, psf: Psf) -> PsfResult {
+    let sys = &design.system;
     let mtf = mtf_of_psf(&psf);
     let sl = mtf.slices();
     let lam_n = sys.spectrum.reference_m * sys.f_number;
@@ -216,10 +224,10 @@ pub fn psf(spec: &PsfSpec) -> WorkflowResult<PsfResult> {
             }
         })
         .collect();
-    Ok(PsfResult {
+    PsfResult {
         psf,
         mtf,
         summary,
         mtf_rows,
-    })
+    }
 }

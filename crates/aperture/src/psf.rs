@@ -337,21 +337,113 @@ pub fn system_psf(system: &System, w20: f64) -> Result<Psf> {
         psf.reference_wavelength_m = s.reference_m;
         return Ok(psf);
     }
-    let grid = polychromatic_grid(system);
+    let parts: Vec<SpectralPart<'_>> = s
+        .wavelengths_m
+        .iter()
+        .zip(&s.weights)
+        .map(|(l, wt)| SpectralPart {
+            pupil: &pupil,
+            phase_scale: s.reference_m / l,
+            wavelength_m: *l,
+            weight: *wt,
+        })
+        .collect();
+    spectral_psf(
+        &parts,
+        w20,
+        system.f_number,
+        system.sampling.padding,
+        s.reference_m,
+    )
+}
+
+/// One wavelength of an incoherent spectral sum: a sampled pupil whose phase
+/// (waves at `reference`) is multiplied by `phase_scale` at this wavelength,
+/// the wavelength and its relative weight. A pupil whose phase map was made
+/// at this very wavelength (a traced lens's OPD in waves of λ) has
+/// `phase_scale = 1`.
+#[derive(Debug, Clone, Copy)]
+pub struct SpectralPart<'a> {
+    /// The sampled pupil of this wavelength.
+    pub pupil: &'a SampledPupil,
+    /// Factor applied to the pupil's phase (and to the extra defocus).
+    pub phase_scale: f64,
+    /// Wavelength, metres.
+    pub wavelength_m: f64,
+    /// Relative weight (> 0).
+    pub weight: f64,
+}
+
+/// The polychromatic PSF `I(x) = Σ_λ w_λ·I_λ(x) / Σ w_λ`, each `I_λ` in
+/// energy per pixel computed by MFT on one common image grid (sample
+/// `λ_min·N/Q`, `M = n·Q` samples, as [`polychromatic_grid`]), so that the
+/// per-wavelength scaling `x = λN·u` of the Fraunhofer integral is exact
+/// (Goodman, *Introduction to Fourier Optics* §6.3; the MFT of Soummer et
+/// al. 2007 evaluates any sampling). The result is renormalised to unit sum;
+/// the Strehl ratio is the weighted on-axis intensity over the weighted
+/// aberration-free one. `w20` is an extra defocus in waves at the
+/// reference wavelength, multiplied by each part's `phase_scale`. Every
+/// part must have the same pupil size `n`.
+///
+/// # Errors
+/// [`crate::Error::InvalidInput`] for no parts, mismatched pupil sizes or a
+/// non-positive weight; [`crate::Error::Undersampled`] when a part's phase
+/// is not resolved.
+pub fn spectral_psf(
+    parts: &[SpectralPart<'_>],
+    w20: f64,
+    f_number: f64,
+    padding: f64,
+    reference_m: f64,
+) -> Result<Psf> {
+    let Some(first) = parts.first() else {
+        return Err(crate::Error::invalid(
+            "wavelengths",
+            "[]",
+            "give at least one wavelength",
+        ));
+    };
+    let n_px = first.pupil.n();
+    if let Some(p) = parts.iter().find(|p| p.pupil.n() != n_px) {
+        return Err(crate::Error::invalid(
+            "pupil samples",
+            p.pupil.n(),
+            format!("every wavelength's pupil must have {n_px} samples"),
+        ));
+    }
+    if let Some(p) = parts
+        .iter()
+        .find(|p| !(p.weight > 0.0 && p.weight.is_finite()))
+    {
+        return Err(crate::Error::invalid(
+            "weights",
+            p.weight,
+            "every spectral weight must be positive and finite",
+        ));
+    }
+    let lmin = parts
+        .iter()
+        .map(|p| p.wavelength_m)
+        .fold(f64::INFINITY, f64::min);
+    let grid = Grid::centred(
+        padded_size(n_px, padding),
+        lmin * f_number / padding,
+        Plane::Image,
+    );
     let m = grid.cols;
     let mut sum = Array2::<f64>::zeros((m, m));
     let (mut strehl_num, mut strehl_den, mut wsum, mut energy) = (0.0, 0.0, 0.0, 0.0);
-    let n = pupil.n() as f64;
-    let a_sum = pupil.amplitude_sum();
-    for (l, wt) in s.wavelengths_m.iter().zip(&s.weights) {
-        let scale = s.reference_m / l;
-        let p = mono_psf_on_grid(&pupil, scale, w20 * scale, *l, system.f_number, &grid)?;
+    let n = n_px as f64;
+    for part in parts {
+        let (pupil, scale, l, wt) = (part.pupil, part.phase_scale, part.wavelength_m, part.weight);
+        let p = mono_psf_on_grid(pupil, scale, w20 * scale, l, f_number, &grid)?;
         energy += wt * p.sum();
-        sum.scaled_add(*wt, &p);
+        sum.scaled_add(wt, &p);
         // on-axis values in energy per pixel: aberrated and aberration-free
-        let q = l * system.f_number / grid.dx;
+        let a_sum = pupil.amplitude_sum();
+        let q = l * f_number / grid.dx;
         let peak0 = a_sum * a_sum / ((n * q).powi(2) * pupil.energy());
-        let mut field = vec![Complex64::default(); pupil.n() * pupil.n()];
+        let mut field = vec![Complex64::default(); n_px * n_px];
         pupil.field_into(scale, w20 * scale, &mut field);
         strehl_num += wt * strehl_of_field(&field, a_sum) * peak0;
         strehl_den += wt * peak0;
@@ -368,9 +460,9 @@ pub fn system_psf(system: &System, w20: f64) -> Result<Psf> {
         grid,
         strehl: strehl_num / strehl_den,
         energy_in_grid,
-        reference_wavelength_m: s.reference_m,
-        f_number: system.f_number,
-        warnings: sampling_warnings(system.sampling.padding, energy_in_grid),
+        reference_wavelength_m: reference_m,
+        f_number,
+        warnings: sampling_warnings(padding, energy_in_grid),
     })
 }
 

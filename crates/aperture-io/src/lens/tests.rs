@@ -122,3 +122,30 @@ fn stop_count_and_missing_keys() {
     assert!(keys.contains(&"lens.wavelengths_nm"), "{keys:?}");
     assert!(keys.contains(&"lens.surface"), "{keys:?}");
 }
+
+#[test]
+fn spectral_weights_default_to_equal_and_must_match_the_wavelengths() {
+    assert_eq!(parse(COOKE, "x").unwrap().weights, vec![1.0; 3]);
+    let with = COOKE.replace(
+        "object_distance_mm = inf",
+        "object_distance_mm = inf\nweights = [1, 2, 0.5]",
+    );
+    assert_eq!(parse(&with, "x").unwrap().weights, vec![1.0, 2.0, 0.5]);
+    let two = COOKE.replace(
+        "object_distance_mm = inf",
+        "object_distance_mm = inf\nweights = [1, 2]",
+    );
+    let e = parse(&two, "x").unwrap_err();
+    assert!(
+        e.iter()
+            .any(|d| d.key == "lens.weights"
+                && d.to_string().contains("2 weights for 3 wavelengths")),
+        "{e:?}"
+    );
+    let neg = COOKE.replace(
+        "object_distance_mm = inf",
+        "object_distance_mm = inf\nweights = [1, -2, 1]",
+    );
+    let e = parse(&neg, "x").unwrap_err();
+    assert!(e.iter().any(|d| d.key == "lens.weights"), "{e:?}");
+}

@@ -1,0 +1,232 @@
+//! A traced lens as an imaging design: the seam through which a `[lens]`
+//! prescription enters `psf`, `through-focus`, `report` and the EDOF study
+//! like any idealised pupil.
+//!
+//! The lens's wavefront at one field angle ([`aperture_lens::opd`]: the OPD
+//! to the reference sphere centred on the chief ray at the prescription's
+//! image plane, piston removed, tilt kept) becomes a user phase map
+//! (`PhaseTerm::Map`, waves) of a clear circular pupil, with the lens's EFL
+//! as focal length and its paraxial working f-number `N`; the core's
+//! phase-sampling check then refuses a map whose phase steps exceed half a
+//! wave between pupil samples (the PSF would alias), naming
+//! `--opd-samples`. Through focus, the core's defocus `W20 = Δz/(8N²λ)` is
+//! added to this map (Brady §10.2).
+//!
+//! Monochromatic designs ([`imaging_design`]) are at the primary wavelength.
+//! The polychromatic PSF ([`lens_psf`]) traces one OPD map per wavelength,
+//! each in waves of its own wavelength and every one referred to the same
+//! image point (the primary wavelength's chief ray), so that longitudinal
+//! colour appears as defocus and lateral colour as tilt; the PSFs are summed
+//! incoherently with the lens's weights on one image grid by the core's
+//! [`aperture::psf::spectral_psf`] (MFT, exact per-wavelength scaling). All
+//! wavelengths share the primary wavelength's working f-number: the
+//! chromatic change of the pupil's scale is neglected (it is the relative
+//! change of the EFL, 1e-3 for the Cooke triplet over 480–650 nm).
+//!
+//! Limitation: the PSF is laid out on the paraxial scale (sample λN/Q, the
+//! same in x and y). Off axis the true pattern on a flat image plane is
+//! stretched by about `1/cos θ'` sagittally and `1/cos³ θ'` tangentially
+//! (θ' the chief ray's image-space angle; the obliquity of the reference
+//! sphere and of the plane); this is not applied, so at the Cooke triplet's
+//! 20° field (θ' ≈ 19°) the tangential scale is about 17 % small. On axis
+//! the scale is exact.
+
+use crate::psf::{psf_result, PsfResult};
+use crate::{WorkflowError, WorkflowResult};
+use aperture::memory;
+use aperture::psf::{check_system_sampling, spectral_psf, SpectralPart};
+use aperture::pupil::map::SampledMap;
+use aperture::pupil::{PhaseTerm, Pupil};
+use aperture::system::{Sampling, Spectrum, System};
+use aperture_io::design::Design;
+use aperture_io::lens::LensDesign;
+use aperture_lens::opd::{chief_point_mm, opd_map, opd_map_about, OpdMap, Reference};
+use aperture_lens::paraxial::{first_order, FirstOrder};
+use ndarray::Array2;
+
+/// Default samples across the OPD map and the FFT pupil.
+pub const DEFAULT_OPD_SAMPLES: usize = 128;
+
+/// How a lens becomes a pupil.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LensPupilSpec {
+    /// Field angle, degrees (`None`: the lens's first field angle).
+    pub field_deg: Option<f64>,
+    /// Samples across the OPD map, which is the FFT pupil (8..=2048).
+    pub opd_samples: usize,
+    /// Zero-padding Q of the PSF (image sample λN/Q).
+    pub padding: f64,
+}
+
+impl Default for LensPupilSpec {
+    fn default() -> Self {
+        LensPupilSpec {
+            field_deg: None,
+            opd_samples: DEFAULT_OPD_SAMPLES,
+            padding: 2.0,
+        }
+    }
+}
+
+/// The field angle of `spec` for `lens`, checked.
+fn field_of(d: &LensDesign, spec: &LensPupilSpec) -> WorkflowResult<f64> {
+    let f = spec.field_deg.unwrap_or(d.lens.field_angles_deg[0]);
+    if !(f.is_finite() && f.abs() < 89.0) {
+        return Err(WorkflowError::invalid(
+            "--field-deg",
+            f,
+            "give a field angle between -89 and 89 degrees",
+        ));
+    }
+    if !(8..=2048).contains(&spec.opd_samples) {
+        return Err(WorkflowError::invalid(
+            "--opd-samples",
+            spec.opd_samples,
+            "use 8..=2048 samples across the pupil",
+        ));
+    }
+    Ok(f)
+}
+
+/// The OPD map as the core's `[y][x]` phase map (waves), with the sign
+/// turned: the lens's OPD is positive where the wavefront *leads* the
+/// reference sphere (Hopkins' convention, W040 > 0 under-corrected, a
+/// positive W20 a focus before the image plane, a positive tilt a shift
+/// towards −y), while the core's pupil phase `exp(+i2πW)` moves the PSF
+/// towards +x for a positive tilt and reads W20 > 0 as an image behind the
+/// detector. So the core's phase is `−W`: the PSF lands where the rays do.
+pub fn phase_map(map: &OpdMap) -> SampledMap {
+    let data = Array2::from_shape_vec((map.n, map.n), map.waves.iter().map(|w| -w).collect())
+        .unwrap_or_else(|_| Array2::zeros((map.n, map.n)));
+    SampledMap { data }
+}
+
+/// A monochromatic system: a clear circle carrying `map`, at the lens's EFL
+/// and working f-number.
+fn system_of(fo: &FirstOrder, wavelength_nm: f64, map: &OpdMap, padding: f64) -> System {
+    System {
+        spectrum: Spectrum::mono(wavelength_nm * 1e-9),
+        focal_length_m: fo.efl_mm.abs() * 1e-3,
+        f_number: fo.f_number,
+        pupil: Pupil::circle().with(PhaseTerm::Map(phase_map(map))),
+        sampling: Sampling {
+            pupil_samples: map.n,
+            padding,
+        },
+        detector: None,
+    }
+}
+
+/// The core's phase-sampling check, reported against the lens.
+fn check_sampling(sys: &System, what: &str, n: usize) -> WorkflowResult<()> {
+    check_system_sampling(sys, 0.0).map_err(|e| {
+        WorkflowError::invalid(
+            "--opd-samples",
+            n,
+            format!("the wavefront of {what} is not resolved on the pupil grid ({e}); raise --opd-samples"),
+        )
+    })
+}
+
+/// The lens at one field angle and its primary wavelength as an imaging
+/// design (see the module docs): `psf`, `through_focus` and the studies take
+/// it as they take any design. Its MTF frequencies are 0.1, 0.25 and 0.5 of
+/// the cutoff `1/(λN)`, as for a design file without `[analysis]`.
+///
+/// # Errors
+/// Paraxial or tracing errors of the lens, an out-of-range spec, or an OPD
+/// too steep for the pupil sampling.
+pub fn imaging_design(d: &LensDesign, spec: &LensPupilSpec) -> WorkflowResult<Design> {
+    let field = field_of(d, spec)?;
+    let lens = &d.lens;
+    let lam = lens.primary_wavelength_nm;
+    let fo = first_order(lens, lam)?;
+    let map = opd_map(lens, &fo, field, lam, spec.opd_samples, 0.0)?;
+    let system = system_of(&fo, lam, &map, spec.padding);
+    check_sampling(
+        &system,
+        &format!("{} at {field}° and {lam} nm", d.name),
+        map.n,
+    )?;
+    let cutoff = system.cutoff_cyc_per_m();
+    Ok(Design {
+        name: d.name.clone(),
+        system,
+        mtf_frequencies_cyc_per_m: vec![0.1 * cutoff, 0.25 * cutoff, 0.5 * cutoff],
+        edof: None,
+    })
+}
+
+/// The OPD maps of every wavelength of the lens at one field, referred to
+/// the primary wavelength's chief ray at the image plane (see the module
+/// docs), with the first-order data of the primary wavelength.
+///
+/// # Errors
+/// As [`imaging_design`].
+pub fn spectral_maps(
+    d: &LensDesign,
+    spec: &LensPupilSpec,
+) -> WorkflowResult<(FirstOrder, Vec<OpdMap>)> {
+    let field = field_of(d, spec)?;
+    let lens = &d.lens;
+    let lam = lens.primary_wavelength_nm;
+    let fo = first_order(lens, lam)?;
+    let c = chief_point_mm(lens, &fo, field, lam, 0.0)?;
+    let maps = lens
+        .wavelengths_nm
+        .iter()
+        .map(|&w| opd_map_about(lens, &fo, field, w, spec.opd_samples, Reference::Point(c)))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((fo, maps))
+}
+
+/// The polychromatic PSF of the lens at one field angle (the incoherent,
+/// weighted sum over the lens's wavelengths; see the module docs), with the
+/// MTF, metrics and tables of `aperture psf`. The summary's design lists the
+/// lens's wavelengths and weights, its reference wavelength is the primary.
+///
+/// # Errors
+/// As [`imaging_design`], the memory limit, or a wavelength whose OPD is
+/// too steep for the pupil sampling.
+pub fn lens_psf(
+    d: &LensDesign,
+    spec: &LensPupilSpec,
+    max_memory_gb: f64,
+) -> WorkflowResult<PsfResult> {
+    let mut design = imaging_design(d, spec)?;
+    let (fo, maps) = spectral_maps(d, spec)?;
+    let lens = &d.lens;
+    let waves_m: Vec<f64> = lens.wavelengths_nm.iter().map(|w| w * 1e-9).collect();
+    design.system.spectrum = Spectrum {
+        wavelengths_m: waves_m.clone(),
+        weights: d.weights.clone(),
+        reference_m: lens.primary_wavelength_nm * 1e-9,
+    };
+    memory::check("the PSF", memory::psf_bytes(&design.system), max_memory_gb)?;
+    let diameter_m = design.system.diameter_m();
+    let mut pupils = Vec::with_capacity(maps.len());
+    for (map, w) in maps.iter().zip(&lens.wavelengths_nm) {
+        let sys = system_of(&fo, *w, map, spec.padding);
+        check_sampling(&sys, &format!("{} at {w} nm", d.name), map.n)?;
+        pupils.push(sys.pupil.sample(map.n, diameter_m));
+    }
+    let parts: Vec<SpectralPart<'_>> = pupils
+        .iter()
+        .zip(&waves_m)
+        .zip(&d.weights)
+        .map(|((p, l), wt)| SpectralPart {
+            pupil: p,
+            phase_scale: 1.0,
+            wavelength_m: *l,
+            weight: *wt,
+        })
+        .collect();
+    let psf = spectral_psf(
+        &parts,
+        0.0,
+        fo.f_number,
+        spec.padding,
+        lens.primary_wavelength_nm * 1e-9,
+    )?;
+    Ok(psf_result(&design, psf))
+}

@@ -1,0 +1,133 @@
+//! A lens design (`[lens]`) in the commands of any design: `psf` (the
+//! polychromatic PSF of a field), `through-focus` and `report`; bad input
+//! exits 2 and writes nothing.
+
+use serde_json::Value;
+
+mod common;
+use common::{aperture_in, example, s, tmp};
+
+fn json(stdout: &str) -> Value {
+    serde_json::from_str(stdout.trim()).unwrap_or_else(|e| panic!("not JSON ({e}): {stdout}"))
+}
+
+#[test]
+fn psf_of_a_lens_design_is_polychromatic_per_field() {
+    let dir = tmp();
+    let out = dir.path().join("psf");
+    let lens = example("cooke_triplet.toml");
+    let r = aperture_in(
+        dir.path(),
+        &[
+            "psf",
+            s(&lens),
+            "--out",
+            s(&out),
+            "--json",
+            "--field-deg",
+            "14",
+        ],
+    );
+    r.expect_code(0);
+    let v = json(&r.stdout);
+    let wl: Vec<f64> = v["design"]["wavelengths_nm"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(wl.len(), 3);
+    assert!((wl[0] - 480.0).abs() < 1e-9 && (wl[2] - 650.0).abs() < 1e-9);
+    assert!((v["design"]["reference_wavelength_nm"].as_f64().unwrap() - 550.0).abs() < 1e-9);
+    assert!((v["design"]["f_number"].as_f64().unwrap() - 5.0).abs() < 1e-4);
+    let strehl = v["strehl"].as_f64().unwrap();
+    assert!(strehl > 0.0 && strehl < 1.0, "{strehl}");
+    for f in ["psf.npy", "psf.png", "mtf.csv", "summary.json"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    // another field is another PSF
+    let r0 = aperture_in(
+        dir.path(),
+        &[
+            "psf",
+            s(&lens),
+            "--out",
+            s(&dir.path().join("p0")),
+            "--json",
+        ],
+    );
+    r0.expect_code(0);
+    let s0 = json(&r0.stdout)["strehl"].as_f64().unwrap();
+    assert!((s0 - strehl).abs() > 1e-3, "{s0} vs {strehl}");
+}
+
+#[test]
+fn through_focus_and_report_take_a_lens_design() {
+    let dir = tmp();
+    let lens = example("cooke_triplet.toml");
+    let out = dir.path().join("tf");
+    let r = aperture_in(
+        dir.path(),
+        &[
+            "through-focus",
+            s(&lens),
+            "--dz-um",
+            "-200:100:31",
+            "--out",
+            s(&out),
+            "--json",
+        ],
+    );
+    r.expect_code(0);
+    let v = json(&r.stdout);
+    // the lens's best image lies 60 µm behind the prescription's image plane
+    // (the OPD's own scan of the reference sphere agrees:
+    // crates/aperture-workflows/tests), brought onto the detector by the
+    // plane Δz = −60 µm (Δz > 0: an image behind the detector)
+    let best_dz =
+        v["best_focus_w20_waves"].as_f64().unwrap() * v["dz_per_w20_um"].as_f64().unwrap();
+    assert!((best_dz + 60.0).abs() <= 10.0, "{best_dz}");
+    assert!(out.join("stack.npy").exists());
+    let rep = dir.path().join("rep");
+    let r = aperture_in(dir.path(), &["report", s(&lens), "--out", s(&rep)]);
+    r.expect_code(0);
+    let html = std::fs::read_to_string(rep.join("index.html")).unwrap();
+    assert!(html.contains("cooke_triplet"));
+}
+
+#[test]
+fn an_unresolved_lens_wavefront_exits_2_and_writes_nothing() {
+    let dir = tmp();
+    let out = dir.path().join("psf");
+    // 20° off axis the Cooke triplet's OPD is far too steep for 8 samples
+    let r = aperture_in(
+        dir.path(),
+        &[
+            "psf",
+            s(&example("cooke_triplet.toml")),
+            "--out",
+            s(&out),
+            "--field-deg",
+            "20",
+            "--opd-samples",
+            "8",
+        ],
+    );
+    r.expect_code(2);
+    assert!(r.stderr.contains("--opd-samples"), "{}", r.stderr);
+    assert!(!out.exists());
+    let r = aperture_in(
+        dir.path(),
+        &[
+            "psf",
+            s(&example("cooke_triplet.toml")),
+            "--out",
+            s(&out),
+            "--field-deg",
+            "95",
+        ],
+    );
+    r.expect_code(2);
+    assert!(r.stderr.contains("--field-deg"), "{}", r.stderr);
+    assert!(!out.exists());
+}
