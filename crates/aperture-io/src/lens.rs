@@ -9,7 +9,7 @@
 use crate::error::{Diagnostic, IoError};
 use crate::schema::{table_mut, tables_of, Reader};
 use aperture_lens::glass::Material;
-use aperture_lens::prescription::{Lens, LensSpec, Object, SurfaceSpec};
+use aperture_lens::prescription::{Aim, Lens, LensSpec, Object, SurfaceSpec};
 use aperture_lens::LensError;
 use serde::Deserialize;
 use std::path::Path;
@@ -42,6 +42,8 @@ pub struct LensSection {
     /// Relative weights of `wavelengths_nm` for the polychromatic PSF
     /// (default: equal).
     pub weights: Option<Spanned<Vec<f64>>>,
+    /// Chief-ray aiming: `"stop"` (default) or `"paraxial"`.
+    pub aim: Option<Spanned<String>>,
     /// `[[lens.surface]]`, in order from the object.
     pub surface: Option<Vec<Spanned<SurfaceSection>>>,
 }
@@ -327,6 +329,27 @@ impl Check<'_> {
                 ))
             }
         };
+        let aim = match s
+            .aim
+            .as_ref()
+            .map(|v| (v, v.get_ref().to_ascii_lowercase()))
+        {
+            None => Aim::Stop,
+            Some((_, a)) if a == "stop" => Aim::Stop,
+            Some((_, a)) if a == "paraxial" => Aim::Paraxial,
+            Some((v, _)) => {
+                let line = self.line(v);
+                self.problems.push(Diagnostic::invalid(
+                    "lens.aim",
+                    line,
+                    format!(
+                        "unknown aim \"{}\": use \"stop\" (the chief ray through the stop centre) or \"paraxial\" (through the paraxial entrance-pupil centre)",
+                        v.get_ref()
+                    ),
+                ));
+                Aim::Stop
+            }
+        };
         let (surfaces, lines) = self.surfaces(s.surface.as_deref().unwrap_or(&[]), header);
         let spec = LensSpec {
             surfaces: surfaces?,
@@ -335,6 +358,7 @@ impl Check<'_> {
             wavelengths_nm: waves,
             primary_wavelength_nm: primary,
             object,
+            aim,
         };
         Some((
             spec,

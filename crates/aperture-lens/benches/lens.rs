@@ -37,6 +37,7 @@ fn cooke() -> Lens {
         wavelengths_nm: vec![550.0],
         primary_wavelength_nm: 550.0,
         object: Object::Infinite,
+        aim: Default::default(),
     })
     .unwrap()
 }

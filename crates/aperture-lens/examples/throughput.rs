@@ -36,6 +36,7 @@ fn main() {
         wavelengths_nm: vec![550.0],
         primary_wavelength_nm: 550.0,
         object: Object::Infinite,
+        aim: Default::default(),
     })
     .expect("the Cooke triplet is valid");
     let fo = first_order(&lens, 550.0).expect("first order");

@@ -16,6 +16,13 @@
 //! the stop's paraxial radius; the whole pupil grid is translated by `a`
 //! (the sampled pupil is the paraxial pupil, re-centred on the real chief
 //! ray). On axis `a = 0`. Rays are aimed in y only: fields lie in the y–z plane.
+//!
+//! With `aim = "paraxial"` ([`crate::prescription::Aim::Paraxial`]) the
+//! offset stays 0: the chief ray passes through the paraxial entrance-pupil
+//! centre, as in tracers without ray aiming. Off axis the two differ by the
+//! pupil aberration: for the Cooke triplet at 20° and 550 nm the hexapolar
+//! (6 rings) RMS spot about the chief ray is 13.31 µm stop-aimed and
+//! 12.12 µm paraxially aimed (optiland 0.6.3's figure).
 
 use crate::error::{LensError, Result};
 use crate::paraxial::FirstOrder;
@@ -83,6 +90,23 @@ impl Launcher {
                     opl_mm: 0.0,
                 }
             }
+        }
+    }
+
+    /// The launcher of the lens's own aiming ([`crate::prescription::Aim`]):
+    /// [`Launcher::aimed`] or [`Launcher::paraxial`].
+    ///
+    /// # Errors
+    /// As [`Launcher::aimed`].
+    pub fn for_lens(
+        lens: &Lens,
+        fo: &FirstOrder,
+        tracer: &Tracer,
+        field_deg: f64,
+    ) -> Result<Launcher> {
+        match lens.aim {
+            crate::prescription::Aim::Stop => Launcher::aimed(lens, fo, tracer, field_deg),
+            crate::prescription::Aim::Paraxial => Ok(Launcher::paraxial(lens, fo, field_deg)),
         }
     }
 

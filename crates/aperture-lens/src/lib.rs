@@ -40,6 +40,7 @@
 //!     wavelengths_nm: vec![550.0],
 //!     primary_wavelength_nm: 550.0,
 //!     object: Object::Infinite,
+//!     aim: Default::default(),
 //! };
 //! let lens = Lens::new(&spec).unwrap();
 //! let fo = first_order(&lens, 550.0).unwrap();

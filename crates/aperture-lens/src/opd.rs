@@ -114,7 +114,7 @@ pub fn chief_point_mm(
     focus_shift_mm: f64,
 ) -> Result<[f64; 3]> {
     let tracer = Tracer::new(lens, wavelength_nm);
-    let launcher = Launcher::aimed(lens, fo, &tracer, field_deg)?;
+    let launcher = Launcher::for_lens(lens, fo, &tracer, field_deg)?;
     let mut chief = launcher.ray(0.0, 0.0);
     if !tracer.trace(&mut chief).is_valid() {
         return Err(LensError::NoValidRays {
@@ -147,7 +147,7 @@ pub fn opd_map_about(
     reference: Reference,
 ) -> Result<OpdMap> {
     let tracer = Tracer::new(lens, wavelength_nm);
-    let launcher = Launcher::aimed(lens, fo, &tracer, field_deg)?;
+    let launcher = Launcher::for_lens(lens, fo, &tracer, field_deg)?;
     let z_xp = fo
         .exit_pupil_position_mm
         .ok_or_else(|| LensError::Paraxial {

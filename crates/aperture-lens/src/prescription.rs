@@ -39,6 +39,19 @@ pub enum Object {
     Finite(f64),
 }
 
+/// How the chief ray of an off-axis field is launched (see
+/// [`crate::launch`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Aim {
+    /// Aimed by iteration at the centre of the real stop (the default).
+    #[default]
+    Stop,
+    /// Through the centre of the paraxial entrance pupil, as most tracers
+    /// do without ray aiming (optiland's default): off axis it misses the
+    /// stop centre by the pupil aberration.
+    Paraxial,
+}
+
 /// A whole lens as written: surfaces plus the first-order specification.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LensSpec {
@@ -54,6 +67,8 @@ pub struct LensSpec {
     pub primary_wavelength_nm: f64,
     /// The object position.
     pub object: Object,
+    /// Chief-ray aiming.
+    pub aim: Aim,
 }
 
 /// A validated surface.
@@ -102,6 +117,8 @@ pub struct Lens {
     pub object: Object,
     /// True when the image distance was solved paraxially.
     pub image_solved: bool,
+    /// Chief-ray aiming.
+    pub aim: Aim,
 }
 
 fn bad(field: String, value: impl std::fmt::Display, fix: &str) -> LensError {
@@ -265,6 +282,7 @@ impl Lens {
             primary_wavelength_nm: spec.primary_wavelength_nm,
             object: spec.object,
             image_solved: false,
+            aim: spec.aim,
         };
         if lens.surfaces[n - 1].thickness_mm.is_nan() {
             lens.surfaces[n - 1].thickness_mm = 0.0;

@@ -164,7 +164,7 @@ impl Bundle {
         pupil: &[[f64; 2]],
     ) -> Result<Bundle> {
         let tracer = Tracer::new(lens, wavelength_nm);
-        let launcher = Launcher::aimed(lens, fo, &tracer, field_deg)?;
+        let launcher = Launcher::for_lens(lens, fo, &tracer, field_deg)?;
         let rays = trace_points(&tracer, &launcher, pupil);
         let counts = count(&rays);
         let mut chief = launcher.ray(0.0, 0.0);

@@ -117,3 +117,42 @@ fn the_closed_form_best_focus_minimises_the_through_focus_rms() {
     assert!(tf[0] > tf[1] && tf[2] > tf[1]);
     assert!((tf[3] - s.rms_um).abs() < 1e-9);
 }
+
+/// optiland 0.6.3 (tests/fixtures/optiland_cooke_spots.py, its output in
+/// optiland_cooke_spots.txt) launches the chief ray through the paraxial
+/// pupil centre: with `aim = paraxial` the hexapolar RMS about the chief
+/// ray of the primary wavelength matches it at every field, and the
+/// default stop aiming differs off axis by the pupil aberration (13.31 µm
+/// against 12.12 µm at 20°).
+#[test]
+fn paraxial_aiming_matches_optiland_off_axis() {
+    use aperture_lens::prescription::Aim;
+    let text = include_str!("fixtures/optiland_cooke_spots.txt");
+    let table: Vec<Vec<f64>> = text
+        .lines()
+        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let stop = common::cooke();
+    let mut paraxial = stop.clone();
+    paraxial.aim = Aim::Paraxial;
+    for (k, field) in [0.0, 14.0, 20.0].into_iter().enumerate() {
+        let theirs = table[k][1];
+        let ours = Bundle::trace(&paraxial, field, 550.0, Sampling::Hexapolar(6))
+            .unwrap()
+            .spot();
+        assert_eq!(ours.rays, 127);
+        assert!(
+            (ours.rms_chief_um / theirs - 1.0).abs() < 1e-6,
+            "{field}°: {} vs optiland {theirs}",
+            ours.rms_chief_um
+        );
+    }
+    let aimed = Bundle::trace(&stop, 20.0, 550.0, Sampling::Hexapolar(6))
+        .unwrap()
+        .spot();
+    assert!(
+        (aimed.rms_chief_um - 13.31).abs() < 0.01,
+        "{}",
+        aimed.rms_chief_um
+    );
+}

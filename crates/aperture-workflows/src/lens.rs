@@ -429,7 +429,7 @@ fn layout_rays(
     let tracer = Tracer::new(lens, lam);
     let mut out = Vec::new();
     for &field in &lens.field_angles_deg {
-        let l = aperture_lens::launch::Launcher::aimed(lens, fo, &tracer, field)?;
+        let l = aperture_lens::launch::Launcher::for_lens(lens, fo, &tracer, field)?;
         for py in [-1.0, -0.5, 0.0, 0.5, 1.0] {
             let mut r = l.ray(0.0, py);
             // start the drawing a little before the first vertex

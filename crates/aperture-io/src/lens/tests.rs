@@ -149,3 +149,23 @@ fn spectral_weights_default_to_equal_and_must_match_the_wavelengths() {
     let e = parse(&neg, "x").unwrap_err();
     assert!(e.iter().any(|d| d.key == "lens.weights"), "{e:?}");
 }
+
+#[test]
+fn aim_is_stop_by_default_paraxial_on_request_and_checked() {
+    use aperture_lens::prescription::Aim;
+    assert_eq!(parse(COOKE, "x").unwrap().lens.aim, Aim::Stop);
+    let par = COOKE.replace(
+        "object_distance_mm = inf",
+        "object_distance_mm = inf\naim = \"paraxial\"",
+    );
+    assert_eq!(parse(&par, "x").unwrap().lens.aim, Aim::Paraxial);
+    let bad = COOKE.replace(
+        "object_distance_mm = inf",
+        "object_distance_mm = inf\naim = \"chief\"",
+    );
+    let e = parse(&bad, "x").unwrap_err();
+    assert!(
+        e.iter().any(|d| d.key == "lens.aim" && d.line == Some(7)),
+        "{e:?}"
+    );
+}

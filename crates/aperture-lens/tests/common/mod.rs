@@ -31,6 +31,7 @@ pub fn cooke_spec() -> LensSpec {
         wavelengths_nm: vec![480.0, 550.0, 650.0],
         primary_wavelength_nm: 550.0,
         object: Object::Infinite,
+        aim: Default::default(),
     }
 }
 
@@ -50,6 +51,7 @@ pub fn singlet_spec(wavelength_nm: f64) -> LensSpec {
         wavelengths_nm: vec![wavelength_nm],
         primary_wavelength_nm: wavelength_nm,
         object: Object::Infinite,
+        aim: Default::default(),
     }
 }
 
