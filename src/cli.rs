@@ -420,7 +420,7 @@ pub struct LensScaleArgs {
     /// Uniform samples across the pupil for the spot.
     #[arg(long, default_value_t = 128)]
     pub rays: usize,
-    /// Output folder (summary.json, lens_scale.svg).
+    /// Output folder (summary.json, lens_scale.csv, lens_scale.svg).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Print the result as JSON on stdout.

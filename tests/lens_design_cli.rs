@@ -131,3 +131,59 @@ fn an_unresolved_lens_wavefront_exits_2_and_writes_nothing() {
     assert!(r.stderr.contains("--field-deg"), "{}", r.stderr);
     assert!(!out.exists());
 }
+
+#[test]
+fn lens_scale_csv_grows_or_flags_an_undersampled_opd() {
+    let dir = tmp();
+    let out = dir.path().join("ls");
+    let r = aperture_in(
+        dir.path(),
+        &[
+            "lens-scale",
+            s(&example("singlet_lac9.toml")),
+            "--scales",
+            "1,64",
+            "--f-numbers",
+            "4,8",
+            "--out",
+            s(&out),
+            "--json",
+        ],
+    );
+    r.expect_code(0);
+    let v = json(&r.stdout);
+    let csv = std::fs::read_to_string(out.join("lens_scale.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "scale,f_number,rms_best_um,airy_radius_um,strehl,opd_samples,max_step_waves"
+    );
+    assert_eq!(lines.len(), 5);
+    let cells = |k: usize| lines[k + 1].split(',').collect::<Vec<_>>();
+    let rows = v["rows"].as_array().unwrap();
+    for (k, row) in rows.iter().enumerate() {
+        let c = cells(k);
+        let csv_rms: f64 = c[2].parse().unwrap();
+        assert!((csv_rms / row["rms_best_um"].as_f64().unwrap() - 1.0).abs() < 1e-9);
+        assert_eq!(c[5], row["opd_samples"].to_string());
+        let step: f64 = c[6].parse().unwrap();
+        match row["strehl"].as_f64() {
+            Some(st) => {
+                assert!(step <= 0.5, "{k}: {step}");
+                assert!((c[4].parse::<f64>().unwrap() / st - 1.0).abs() < 1e-9);
+            }
+            None => {
+                assert!(step > 0.5 && c[4].is_empty(), "{k}: {}", lines[k + 1]);
+            }
+        }
+    }
+    // s = 1, f/8: resolved on the 64 samples asked for
+    assert_eq!(rows[1]["opd_samples"], 64);
+    // s = 64, f/8: 64 samples alias (steps > π), 256 resolve it
+    assert_eq!(rows[3]["opd_samples"], 256);
+    assert!(rows[3]["strehl"].as_f64().is_some());
+    // s = 64, f/4: still unresolved at 512, flagged with a warning
+    assert!(rows[2]["strehl"].is_null());
+    assert_eq!(rows[2]["opd_samples"], 512);
+    assert!(r.stderr.contains("scale 64 at f/4"), "{}", r.stderr);
+}

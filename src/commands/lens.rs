@@ -87,8 +87,10 @@ pub fn scale(a: &LensScaleArgs) -> Result<()> {
         let svg = aperture_report::lens_plots::lens_scale_svg(&r)?;
         ensure_dir(out)?;
         write_text(&out.join("lens_scale.svg"), &svg)?;
+        write_text(&out.join("lens_scale.csv"), &r.csv())?;
         write_json(&out.join("summary.json"), &summary)?;
     }
+    print_warnings(&r.unresolved());
     if a.json {
         crate::say!("{summary}");
         return Ok(());
@@ -96,12 +98,12 @@ pub fn scale(a: &LensScaleArgs) -> Result<()> {
     crate::say!("  scale  f-number   RMS best (µm)   Airy (µm)   Strehl");
     for row in &r.rows {
         crate::say!(
-            "{:>7.3}  {:>8.3}  {:>14.4}  {:>10.4}  {:>7.4}",
+            "{:>7.3}  {:>8.3}  {:>14.4}  {:>10.4}  {:>7}",
             row.scale,
             row.f_number,
             row.rms_best_um,
             row.airy_radius_um,
-            row.strehl
+            row.strehl.map_or("—".to_string(), |v| format!("{v:.4}"))
         );
     }
     for c in &r.crossover {

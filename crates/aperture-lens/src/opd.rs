@@ -262,6 +262,32 @@ impl OpdMap {
     }
 }
 
+impl OpdMap {
+    /// The largest OPD step between neighbouring valid samples along x or
+    /// y, waves. Above 0.5 wave (a phase step of π) the map does not
+    /// resolve its wavefront: the pupil average behind [`OpdMap::strehl`]
+    /// and any FFT PSF of the map alias (the core's phase-sampling rule).
+    pub fn max_step_waves(&self) -> f64 {
+        let n = self.n;
+        let mut worst: f64 = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                let k = i * n + j;
+                if !self.mask[k] {
+                    continue;
+                }
+                if j + 1 < n && self.mask[k + 1] {
+                    worst = worst.max((self.waves[k + 1] - self.waves[k]).abs());
+                }
+                if i + 1 < n && self.mask[k + n] {
+                    worst = worst.max((self.waves[k + n] - self.waves[k]).abs());
+                }
+            }
+        }
+        worst
+    }
+}
+
 /// The Maréchal estimate of the Strehl ratio, `exp(−(2πσ)²)` for an RMS
 /// wavefront error σ in waves (Mahajan, JOSA 72, 1258 (1982)).
 pub fn marechal_strehl(rms_waves: f64) -> f64 {

@@ -32,14 +32,27 @@ pub struct ScalePoint {
     pub rms_best_um: f64,
     /// Airy radius, µm.
     pub airy_radius_um: f64,
-    /// Strehl ratio from the OPD referred to the RMS best focus.
+    /// Strehl ratio from the OPD referred to the RMS best focus (meaningful
+    /// only when `opd_resolved`).
     pub strehl: f64,
+    /// Samples across the OPD map actually used (grown from the requested
+    /// number until the map is resolved, at most [`MAX_OPD_SAMPLES`]).
+    pub opd_samples: usize,
+    /// Largest OPD step between neighbouring samples, waves.
+    pub max_step_waves: f64,
+    /// True when that step is at most 0.5 wave (phase step ≤ π).
+    pub opd_resolved: bool,
 }
+
+/// The most samples across the OPD map that [`scale_point`] grows to.
+pub const MAX_OPD_SAMPLES: usize = 512;
 
 /// Scales `lens` by `scale`, sets its entrance pupil to EFL/`f_number`, and
 /// measures the RMS best-focus spot (uniform `rays` × `rays` sampling) and
-/// the Strehl ratio (OPD on an `opd_samples`² grid) at `field_deg` and the
-/// primary wavelength.
+/// the Strehl ratio (OPD on an `opd_samples`² grid, doubled up to
+/// [`MAX_OPD_SAMPLES`] while a step between samples exceeds half a wave;
+/// a map still unresolved there is flagged, `opd_resolved = false`) at
+/// `field_deg` and the primary wavelength.
 ///
 /// # Errors
 /// The paraxial and tracing errors of the scaled lens.
@@ -64,20 +77,23 @@ pub fn scale_point(
         &Sampling::Uniform(rays).points(),
     )?;
     let spot = bundle.spot();
-    let opd = opd_map(
-        &stopped,
-        &fo,
-        field_deg,
-        lam,
-        opd_samples,
-        spot.best_focus_shift_mm,
-    )?;
+    // grow the OPD sampling (doubling) until no step exceeds half a wave
+    let mut n = opd_samples;
+    let mut opd = opd_map(&stopped, &fo, field_deg, lam, n, spot.best_focus_shift_mm)?;
+    while opd.max_step_waves() > 0.5 && n < MAX_OPD_SAMPLES {
+        n = (2 * n).min(MAX_OPD_SAMPLES);
+        opd = opd_map(&stopped, &fo, field_deg, lam, n, spot.best_focus_shift_mm)?;
+    }
+    let step = opd.max_step_waves();
     Ok(ScalePoint {
         scale,
         f_number,
         rms_best_um: spot.rms_best_um,
         airy_radius_um: airy_radius_um(lam, f_number),
         strehl: opd.strehl(),
+        opd_samples: n,
+        max_step_waves: step,
+        opd_resolved: step <= 0.5,
     })
 }
 
@@ -129,6 +145,9 @@ mod tests {
             rms_best_um: rms,
             airy_radius_um: airy,
             strehl: 1.0,
+            opd_samples: 64,
+            max_step_waves: 0.1,
+            opd_resolved: true,
         }
     }
 

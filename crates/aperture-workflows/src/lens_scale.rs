@@ -42,8 +42,14 @@ pub struct ScaleRow {
     pub rms_best_um: f64,
     /// Airy radius, µm.
     pub airy_radius_um: f64,
-    /// Strehl ratio from the OPD at the best focus.
-    pub strehl: f64,
+    /// Strehl ratio from the OPD at the best focus; none when the OPD map
+    /// is not resolved even at the largest sampling (a phase step above π
+    /// between samples makes the pupil average meaningless).
+    pub strehl: Option<f64>,
+    /// Samples across the OPD map used (grown until resolved).
+    pub opd_samples: usize,
+    /// Largest OPD step between neighbouring samples, waves (≤ 0.5: resolved).
+    pub max_step_waves: f64,
 }
 
 /// N* of one scale (none when the f-numbers do not bracket it).
@@ -72,6 +78,44 @@ pub struct LensScaleResult {
     pub exponent: Option<f64>,
     /// Lohmann's rule, 1/3.
     pub lohmann_exponent: f64,
+}
+
+impl LensScaleResult {
+    /// The text of `lens_scale.csv`: one line per (s, N) point, numbers as
+    /// in every CSV of the workflows ([`crate::table::csv`]); the Strehl
+    /// cell is empty where the OPD is not resolved.
+    pub fn csv(&self) -> String {
+        let mut out = String::from(
+            "scale,f_number,rms_best_um,airy_radius_um,strehl,opd_samples,max_step_waves\n",
+        );
+        for r in &self.rows {
+            let strehl = r.strehl.map(|v| format!("{v:.10e}")).unwrap_or_default();
+            out.push_str(&format!(
+                "{:.10e},{:.10e},{:.10e},{:.10e},{strehl},{},{:.10e}\n",
+                r.scale,
+                r.f_number,
+                r.rms_best_um,
+                r.airy_radius_um,
+                r.opd_samples,
+                r.max_step_waves
+            ));
+        }
+        out
+    }
+
+    /// Points whose OPD stayed unresolved, for the command's warnings.
+    pub fn unresolved(&self) -> Vec<String> {
+        self.rows
+            .iter()
+            .filter(|r| r.strehl.is_none())
+            .map(|r| {
+                format!(
+                    "scale {} at f/{}: the OPD steps {:.3} wave between samples even on {} samples; its Strehl is left out (the spot is still reported)",
+                    r.scale, r.f_number, r.max_step_waves, r.opd_samples
+                )
+            })
+            .collect()
+    }
 }
 
 fn check(spec: &LensScaleSpec) -> WorkflowResult<()> {
@@ -159,7 +203,9 @@ pub fn run(spec: &LensScaleSpec) -> WorkflowResult<LensScaleResult> {
                 f_number: p.f_number,
                 rms_best_um: sig(p.rms_best_um),
                 airy_radius_um: sig(p.airy_radius_um),
-                strehl: sig(p.strehl),
+                strehl: p.opd_resolved.then(|| sig(p.strehl)),
+                opd_samples: p.opd_samples,
+                max_step_waves: sig(p.max_step_waves),
             })
             .collect(),
         crossover,
