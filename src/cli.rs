@@ -137,6 +137,12 @@ pub struct PsfArgs {
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// A lens design ([lens]): the field angle in degrees (default: its first).
+    #[arg(long, allow_hyphen_values = true)]
+    pub field_deg: Option<f64>,
+    /// A lens design ([lens]): samples across its OPD map and the FFT pupil.
+    #[arg(long, default_value_t = aperture_workflows::lens_imaging::DEFAULT_OPD_SAMPLES)]
+    pub opd_samples: usize,
 }
 
 /// `aperture through-focus`.
@@ -156,6 +162,12 @@ pub struct ThroughFocusArgs {
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// A lens design ([lens]): the field angle in degrees (default: its first).
+    #[arg(long, allow_hyphen_values = true)]
+    pub field_deg: Option<f64>,
+    /// A lens design ([lens]): samples across its OPD map and the FFT pupil.
+    #[arg(long, default_value_t = aperture_workflows::lens_imaging::DEFAULT_OPD_SAMPLES)]
+    pub opd_samples: usize,
 }
 
 /// `aperture report`.
@@ -418,7 +430,7 @@ pub struct LensScaleArgs {
     /// Uniform samples across the pupil for the spot.
     #[arg(long, default_value_t = 128)]
     pub rays: usize,
-    /// Output folder (summary.json, lens_scale.svg).
+    /// Output folder (summary.json, lens_scale.csv, lens_scale.svg).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Print the result as JSON on stdout.

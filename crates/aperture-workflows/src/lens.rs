@@ -15,7 +15,6 @@ use crate::table::{header, sig};
 use crate::{WorkflowError, WorkflowResult};
 use aperture::otf::mtf_of_psf;
 use aperture::psf::{check_system_sampling, system_psf, Psf};
-use aperture::pupil::map::SampledMap;
 use aperture::pupil::{PhaseTerm, Pupil};
 use aperture::system::System;
 use aperture_io::lens::LensDesign;
@@ -430,7 +429,7 @@ fn layout_rays(
     let tracer = Tracer::new(lens, lam);
     let mut out = Vec::new();
     for &field in &lens.field_angles_deg {
-        let l = aperture_lens::launch::Launcher::aimed(lens, fo, &tracer, field)?;
+        let l = aperture_lens::launch::Launcher::for_lens(lens, fo, &tracer, field)?;
         for py in [-1.0, -0.5, 0.0, 0.5, 1.0] {
             let mut r = l.ray(0.0, py);
             // start the drawing a little before the first vertex
@@ -483,7 +482,7 @@ fn wavefront(spec: &LensSpec, fo: &FirstOrder) -> WorkflowResult<(OpdSummary, Ar
     );
     let map = opd_map(lens, fo, field, lam, n, 0.0)?;
     let data = Array2::from_shape_vec((n, n), map.waves.clone()).expect("n × n samples");
-    let pupil = Pupil::circle().with(PhaseTerm::Map(SampledMap { data: data.clone() }));
+    let pupil = Pupil::circle().with(PhaseTerm::Map(crate::lens_imaging::phase_map(&map)));
     let sys = System::new(
         lam * 1e-9,
         fo.efl_mm.abs() * 1e-3,
