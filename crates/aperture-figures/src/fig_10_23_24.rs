@@ -19,7 +19,7 @@
 use crate::figure::{Axis, Check, Figure, LinePanel, Panel, Parameter, Quantity, Series};
 use crate::{FigureError, FigureResult};
 use aperture_lens::glass::Material;
-use aperture_lens::prescription::{Lens, LensSpec, Object, SurfaceSpec};
+use aperture_lens::prescription::{Aim, Lens, LensSpec, Object, SurfaceSpec};
 use aperture_lens::sampling::Sampling;
 use aperture_lens::scale::{airy_radius_um, fit_exponent, scale_point};
 use aperture_lens::spot::Bundle;
@@ -70,6 +70,7 @@ fn lenses(id: &'static str) -> FigureResult<[Example; 2]> {
         wavelengths_nm: vec![587.5618],
         primary_wavelength_nm: 587.5618,
         object: Object::Infinite,
+        aim: Aim::Stop,
     };
     let triplet = LensSpec {
         surfaces: vec![
@@ -85,6 +86,7 @@ fn lenses(id: &'static str) -> FigureResult<[Example; 2]> {
         wavelengths_nm: vec![550.0],
         primary_wavelength_nm: 550.0,
         object: Object::Infinite,
+        aim: Aim::Stop,
     };
     Ok([
         Example {

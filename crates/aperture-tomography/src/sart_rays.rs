@@ -289,8 +289,24 @@ pub(crate) fn new_groups() -> Vec<GroupTaps> {
 /// `x += (λ·δ)·w·h` over the taps of the rays of the groups, in ray
 /// order; within a ray lane by lane (samples 2 px apart), so that
 /// consecutive updates touch different pixels and do not wait for each
-/// other.
+/// other. The top and bottom halves of the image are updated by two
+/// threads, each applying the taps that fall in its rows: every pixel
+/// still receives its additions in the same order, so the result does not
+/// depend on the split.
 pub(crate) fn spread(groups: &[GroupTaps], n: usize, lambda: f64, x: &mut [f64]) {
+    let h = n / 2;
+    let (top, bottom) = x.split_at_mut(h * n);
+    rayon::join(
+        || spread_rows(groups, n, lambda, top, 0),
+        || spread_rows(groups, n, lambda, bottom, h * n),
+    );
+}
+
+/// [`spread`] restricted to the rows held in `part`, which starts at the
+/// pixel index `first` of the image.
+fn spread_rows(groups: &[GroupTaps], n: usize, lambda: f64, part: &mut [f64], first: usize) {
+    let end = first + part.len();
+    let mine = |q: usize| q >= first && q < end;
     for g in groups {
         let (mut b0, mut s0) = (0, 0);
         for &(dev, b1, s1) in &g.rays {
@@ -298,16 +314,22 @@ pub(crate) fn spread(groups: &[GroupTaps], n: usize, lambda: f64, x: &mut [f64])
             for l in 0..4 {
                 for block in &g.blocks[b0..b1] {
                     let p = block.p[l] as usize;
-                    let top = &mut x[p..p + 2];
-                    top[0] += c * block.wt[0][l];
-                    top[1] += c * block.wt[1][l];
-                    let bottom = &mut x[p + n..p + n + 2];
-                    bottom[0] += c * block.wt[2][l];
-                    bottom[1] += c * block.wt[3][l];
+                    if mine(p) {
+                        let top = &mut part[p - first..p - first + 2];
+                        top[0] += c * block.wt[0][l];
+                        top[1] += c * block.wt[1][l];
+                    }
+                    if mine(p + n) {
+                        let bottom = &mut part[p + n - first..p + n - first + 2];
+                        bottom[0] += c * block.wt[2][l];
+                        bottom[1] += c * block.wt[3][l];
+                    }
                 }
             }
             for &(q, wt) in &g.singles[s0..s1] {
-                x[q] += c * wt;
+                if mine(q) {
+                    part[q - first] += c * wt;
+                }
             }
             (b0, s0) = (b1, s1);
         }
