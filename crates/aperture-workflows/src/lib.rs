@@ -51,5 +51,5 @@ pub mod tomography;
 pub use error::{WorkflowError, WorkflowResult};
 pub use progress::{Progress, Silent};
 pub mod cassi;
-pub mod lightfield;
 pub mod lens_imaging;
+pub mod lightfield;
