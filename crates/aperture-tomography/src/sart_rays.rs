@@ -343,6 +343,24 @@ mod avx2 {
     use super::{Block, GroupTaps, Ray, Sums};
     use std::arch::x86_64::*;
 
+    /// The four lanes of each of four partial-sum rows.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn load4(a: &[[f64; 4]; 4]) -> [__m256d; 4] {
+        // SAFETY: each row holds four f64
+        a.map(|row| unsafe { _mm256_loadu_pd(row.as_ptr()) })
+    }
+
+    /// Stores four vectors into four partial-sum rows.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn store4(v: &[__m256d; 4], a: &mut [[f64; 4]; 4]) {
+        for (row, vt) in a.iter_mut().zip(v) {
+            // SAFETY: each row holds four f64
+            unsafe { _mm256_storeu_pd(row.as_mut_ptr(), *vt) };
+        }
+    }
+
     /// Processes every full block of four samples (interior blocks four
     /// lanes at a time, the others sample by sample); returns the index of
     /// the first sample of the tail.
@@ -371,22 +389,7 @@ mod avx2 {
             _mm256_set1_pd(ds),
         );
         let nf = _mm256_set1_pd(n as f64);
-        let load = |a: &[f64; 4]| -> __m256d {
-            // SAFETY: four f64
-            unsafe { _mm256_loadu_pd(a.as_ptr()) }
-        };
-        let mut wx = [
-            load(&sums.wx[0]),
-            load(&sums.wx[1]),
-            load(&sums.wx[2]),
-            load(&sums.wx[3]),
-        ];
-        let mut ww = [
-            load(&sums.ww[0]),
-            load(&sums.ww[1]),
-            load(&sums.ww[2]),
-            load(&sums.ww[3]),
-        ];
+        let (mut wx, mut ww) = (load4(&sums.wx), load4(&sums.ww));
         let mut k = 0;
         while k + 4 <= ray.samples + 1 {
             let kv = _mm256_add_pd(_mm256_set1_pd(k as f64), lanes);
@@ -407,28 +410,13 @@ mod avx2 {
                 ),
             );
             if _mm256_movemask_pd(inside) != 0b1111 {
-                for t in 0..4 {
-                    // SAFETY: four f64 each
-                    unsafe {
-                        _mm256_storeu_pd(sums.wx[t].as_mut_ptr(), wx[t]);
-                        _mm256_storeu_pd(sums.ww[t].as_mut_ptr(), ww[t]);
-                    }
-                }
+                // a block at the disc's edge: sample by sample, on the same partial sums
+                store4(&wx, &mut sums.wx);
+                store4(&ww, &mut sums.ww);
                 for kk in k..k + 4 {
                     ray.scalar_sample(n, kk, geo, x, sums, group);
                 }
-                wx = [
-                    load(&sums.wx[0]),
-                    load(&sums.wx[1]),
-                    load(&sums.wx[2]),
-                    load(&sums.wx[3]),
-                ];
-                ww = [
-                    load(&sums.ww[0]),
-                    load(&sums.ww[1]),
-                    load(&sums.ww[2]),
-                    load(&sums.ww[3]),
-                ];
+                (wx, ww) = (load4(&sums.wx), load4(&sums.ww));
                 k += 4;
                 continue;
             }
@@ -474,13 +462,8 @@ mod avx2 {
             group.blocks.push(block);
             k += 4;
         }
-        for t in 0..4 {
-            // SAFETY: four f64 each
-            unsafe {
-                _mm256_storeu_pd(sums.wx[t].as_mut_ptr(), wx[t]);
-                _mm256_storeu_pd(sums.ww[t].as_mut_ptr(), ww[t]);
-            }
-        }
+        store4(&wx, &mut sums.wx);
+        store4(&ww, &mut sums.ww);
         k
     }
 }
