@@ -32,7 +32,7 @@ pub(crate) struct LineCoef {
 
 impl LineCoef {
     #[inline(always)]
-    fn at(&self, j: usize) -> (f64, f64) {
+    pub(crate) fn at(&self, j: usize) -> (f64, f64) {
         let jf = j as f64;
         (self.a_r + self.b_r * jf, self.a_c + self.b_c * jf)
     }
@@ -423,10 +423,11 @@ mod avx2 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn pseudo_random(len: usize, seed: u64) -> Vec<f64> {
+    /// Deterministic values in `[0, 1)` (a 64-bit LCG), for the tests of the crate.
+    pub(crate) fn pseudo_random(len: usize, seed: u64) -> Vec<f64> {
         let mut x = seed;
         (0..len)
             .map(|_| {

@@ -145,8 +145,8 @@ struct Line {
 impl Line {
     #[inline(always)]
     fn sample(&self, j: usize) -> Sample {
-        let c = &self.coef;
-        Sample::at(c.a_r + c.b_r * j as f64, c.a_c + c.b_c * j as f64)
+        let (row, col) = self.coef.at(j);
+        Sample::at(row, col)
     }
 
     /// The edge samples (some neighbour outside the image), in order.
@@ -379,15 +379,11 @@ pub fn from_sinogram(sinogram: ArrayView2<f64>) -> Vec<f64> {
 mod tests {
     use super::*;
 
+    /// Deterministic values in `[−0.5, 0.5)`.
     fn pseudo_random(len: usize, seed: u64) -> Vec<f64> {
-        let mut x = seed;
-        (0..len)
-            .map(|_| {
-                x = x
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                ((x >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-            })
+        crate::kernels::tests::pseudo_random(len, seed)
+            .into_iter()
+            .map(|v| v - 0.5)
             .collect()
     }
 
