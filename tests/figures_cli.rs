@@ -114,8 +114,12 @@ fn only_10_33_writes_the_comp_i_analogue() {
     assert_eq!(figs.len(), 1);
     assert_eq!(figs[0]["id"], "10.33");
     let checks = figs[0]["checks"].as_array().unwrap();
-    assert_eq!(checks.len(), 2);
-    assert!(checks.iter().all(|c| c["holds"] == true), "{checks:?}");
+    assert_eq!(checks.len(), 4);
+    // all hold but the text's reduced-model claim, computed and not reproduced
+    for c in checks {
+        let reproduced = c["name"] != aperture_figures::fig_10_33::NOT_REPRODUCED;
+        assert_eq!(c["holds"], reproduced, "{c}");
+    }
     for name in [
         "fig_10_33a.svg",
         "fig_10_33a.png",

@@ -13,10 +13,13 @@
 //! Checks: (a) the non-uniformity raises `σ₁` (ratio with/without ≥ 1.2);
 //! (b) it puts pixel-scale structure into the leading singular vector: the
 //! fraction of `v₁`'s energy above half the object Nyquist frequency grows
-//! by at least 10×. The reduced model's effect on a reconstruction, (c), is
-//! measured and reported as quantities, not as a check: in this model it
-//! does not remove the banding, for the reason derived in [`crate::compi`]
-//! (the caption says so).
+//! by at least 10×. (c) The text's third claim, that the reduced model
+//! (dropping the leading terms) removes the banding, is computed as a check
+//! and **does not hold** here, for the reason derived in [`crate::compi`]
+//! (the caption says so; [`NOT_REPRODUCED`] names it). What does remove
+//! the banding is checked instead: (d) the offset measured with a dark
+//! frame and subtracted from every calibration frame and from the capture
+//! brings the banding back to the uniform system's.
 
 use crate::compi::{characterised, high_frequency_fraction, measure, model, test_scene, OBJECT_N};
 use crate::error::{core, FigureResult};
@@ -44,6 +47,10 @@ pub const VECTORS: usize = 4;
 pub const TAU: f64 = 0.05;
 /// Leading terms the reduced model drops.
 pub const DROP: usize = 1;
+/// The check of the text's reduced-model claim, computed and reported but
+/// not reproduced by this simulation (see [`crate::compi`]).
+pub const NOT_REPRODUCED: &str =
+    "reduced model (drop the leading term): banding / plain TSVD banding";
 
 const ID: &str = "10.33";
 
@@ -83,31 +90,62 @@ fn banding(estimate: &Array2<f64>, truth: &Array2<f64>) -> f64 {
     high_frequency_fraction(&err) * e / t
 }
 
-/// The reconstructions: (truth, clean system, plain TSVD, reduced model),
-/// and the number of terms kept on the non-uniform system.
+/// The three characterised systems: the uniform detector, the detector with
+/// non-uniformity, and the same detector after dark-frame correction.
+struct Systems {
+    clean: Tsvd,
+    nonuniform: Tsvd,
+    dark_corrected: Tsvd,
+}
+
+/// The pattern after dark-frame correction: the offsets, measured with the
+/// shutter closed, are subtracted from every frame (here exactly: the
+/// simulation is noise-free); the gains stay.
+fn dark_corrected(pattern: &FixedPattern) -> FixedPattern {
+    FixedPattern {
+        gain: pattern.gain.clone(),
+        offset: pattern
+            .offset
+            .iter()
+            .map(|o| Array2::zeros(o.dim()))
+            .collect(),
+    }
+}
+
+/// The reconstructions: (truth, clean system, plain TSVD, reduced model,
+/// dark-frame corrected), and the number of terms kept on the non-uniform
+/// system.
 struct Reconstructions {
-    maps: [Array2<f64>; 4],
+    maps: [Array2<f64>; 5],
     terms: usize,
 }
 
-fn reconstruct(
-    clean: &Tsvd,
-    nonuniform: &Tsvd,
-    pattern: &FixedPattern,
-) -> FigureResult<Reconstructions> {
+fn reconstruct(sys: &Systems, pattern: &FixedPattern) -> FigureResult<Reconstructions> {
     let m = model().map_err(core(ID))?;
     let truth = test_scene();
     let y0 = measure(&m, None, &truth).map_err(core(ID))?;
     let y1 = measure(&m, Some(pattern), &truth).map_err(core(ID))?;
+    let y2 = measure(&m, Some(&dark_corrected(pattern)), &truth).map_err(core(ID))?;
     let rule = Truncation::RelativeThreshold(TAU);
-    let c = clean.solve_with(&y0, rule, 0).map_err(core(ID))?;
-    let k = nonuniform.choose_k(&y1, rule).map_err(core(ID))?;
-    let plain = nonuniform.solve(&y1, k).map_err(core(ID))?;
-    let reduced = nonuniform
+    let c = sys.clean.solve_with(&y0, rule, 0).map_err(core(ID))?;
+    let k = sys.nonuniform.choose_k(&y1, rule).map_err(core(ID))?;
+    let plain = sys.nonuniform.solve(&y1, k).map_err(core(ID))?;
+    let reduced = sys
+        .nonuniform
         .solve_reduced(&y1, k, DROP.min(k - 1))
         .map_err(core(ID))?;
+    let dark = sys
+        .dark_corrected
+        .solve_with(&y2, rule, 0)
+        .map_err(core(ID))?;
     Ok(Reconstructions {
-        maps: [truth, as_map(&c.x), as_map(&plain.x), as_map(&reduced.x)],
+        maps: [
+            truth,
+            as_map(&c.x),
+            as_map(&plain.x),
+            as_map(&reduced.x),
+            as_map(&dark.x),
+        ],
         terms: k,
     })
 }
@@ -165,83 +203,117 @@ pub fn figure() -> FigureResult<Figure> {
     let m = model().map_err(core(ID))?;
     let pattern =
         FixedPattern::random(9, (15, 15), GAIN_STD, 0.0, OFFSET_STD, SEED).map_err(core(ID))?;
-    let clean = Tsvd::new(&characterised(&m, None).map_err(core(ID))?).map_err(core(ID))?;
-    let nonuniform =
-        Tsvd::new(&characterised(&m, Some(&pattern)).map_err(core(ID))?).map_err(core(ID))?;
-    let s_ratio = nonuniform.singular_values()[0] / clean.singular_values()[0];
-    // the fraction of the offset pattern left outside u₁, ‖A·w‖²/σ₁² (see crate::compi)
-    let outside = (clean.singular_values()[0] / nonuniform.singular_values()[0]).powi(2);
-    let hf = |t: &Tsvd, i: usize| high_frequency_fraction(&vector_map(t, i));
-    let (hf0, hf1) = (hf(&clean, 0), hf(&nonuniform, 0));
-    let rec = reconstruct(&clean, &nonuniform, &pattern)?;
-    let [truth, rec_clean, rec_plain, rec_reduced] = &rec.maps;
-    let (b_clean, b_plain, b_reduced) = (
-        banding(rec_clean, truth),
-        banding(rec_plain, truth),
-        banding(rec_reduced, truth),
+    let svd = |p: Option<&FixedPattern>| -> FigureResult<Tsvd> {
+        Tsvd::new(&characterised(&m, p).map_err(core(ID))?).map_err(core(ID))
+    };
+    let sys = Systems {
+        clean: svd(None)?,
+        nonuniform: svd(Some(&pattern))?,
+        dark_corrected: svd(Some(&dark_corrected(&pattern)))?,
+    };
+    let (s1c, s1n) = (
+        sys.clean.singular_values()[0],
+        sys.nonuniform.singular_values()[0],
     );
+    // the fraction of the offset pattern left outside u₁, ‖A·w‖²/σ₁² (see crate::compi)
+    let outside = (s1c / s1n).powi(2);
+    let hf = |t: &Tsvd, i: usize| high_frequency_fraction(&vector_map(t, i));
+    let (hf0, hf1) = (hf(&sys.clean, 0), hf(&sys.nonuniform, 0));
+    let rec = reconstruct(&sys, &pattern)?;
+    let [truth, rec_clean, rec_plain, rec_reduced, rec_dark] = &rec.maps;
+    let b = |r: &Array2<f64>| banding(r, truth);
+    let (b_clean, b_plain, b_reduced, b_dark) =
+        (b(rec_clean), b(rec_plain), b(rec_reduced), b(rec_dark));
     let checks = vec![
-        Check::at_least("σ₁ with / without non-uniformity", s_ratio, 1.2),
+        Check::at_least("σ₁ with / without non-uniformity", s1n / s1c, 1.2),
         Check::at_least(
             "HF energy fraction of v₁, with / without non-uniformity",
             hf1 / hf0,
             10.0,
         ),
+        // the text's claim; false in this simulation (module docs)
+        Check::at_most(NOT_REPRODUCED, b_reduced / b_plain, 0.5),
+        Check::within(
+            "dark-frame corrected: banding / uniform system's banding",
+            b_dark / b_clean,
+            1.0,
+            0.1,
+        ),
     ];
     let mut quantities = vec![
-        Quantity::new("sigma1_uniform", clean.singular_values()[0], ""),
-        Quantity::new("sigma1_nonuniform", nonuniform.singular_values()[0], ""),
-        Quantity::new("sigma2_nonuniform", nonuniform.singular_values()[1], ""),
+        Quantity::new("sigma1_uniform", s1c, ""),
+        Quantity::new("sigma1_nonuniform", s1n, ""),
+        Quantity::new("sigma2_nonuniform", sys.nonuniform.singular_values()[1], ""),
+        Quantity::new(
+            "sigma1_dark_corrected",
+            sys.dark_corrected.singular_values()[0],
+            "",
+        ),
     ];
     for i in 0..VECTORS {
-        quantities.push(Quantity::new(
-            format!("hf_fraction_v{}_uniform", i + 1),
-            hf(&clean, i),
-            "",
-        ));
-        quantities.push(Quantity::new(
-            format!("hf_fraction_v{}_nonuniform", i + 1),
-            hf(&nonuniform, i),
-            "",
-        ));
+        for (t, which) in [(&sys.clean, "uniform"), (&sys.nonuniform, "nonuniform")] {
+            let name = format!("hf_fraction_v{}_{which}", i + 1);
+            quantities.push(Quantity::new(name, hf(t, i), ""));
+        }
     }
     quantities.extend([
         Quantity::new("reconstruction_terms_nonuniform", rec.terms as f64, ""),
         Quantity::new("banding_uniform_system", b_clean, ""),
         Quantity::new("banding_nonuniform_plain_tsvd", b_plain, ""),
         Quantity::new("banding_nonuniform_reduced_model", b_reduced, ""),
+        Quantity::new("banding_dark_frame_corrected", b_dark, ""),
         Quantity::new("offset_fraction_outside_u1", outside, ""),
     ]);
-    let reduced_helps = b_reduced < 0.5 * b_plain;
-    let caption = format!(
-        "A simulated COMP-I characterisation: a 3×3 array of sub-imagers, each sampling a 50×50-pixel object with 15×15 detector pixels three object pixels wide at its own third-pixel offset (Gaussian blur σ = 0.5 object pixel), is scanned with a unit point source, one column of H per object pixel (2025 × 2500). With fixed-pattern non-uniformity (pixel gains 1 + {GAIN_STD}·N(0,1), pixel offsets {OFFSET_STD:e}·N(0,1) of a uniform unit scene's reading, seed {SEED}) every calibration frame carries the offset pattern, so H gains a rank-one term o·1ᵀ: (a) σ₁ rises {s_ratio:.2}× and (b)–(c) the leading object-space singular vector picks up pixel-scale structure, its energy above half the object Nyquist frequency rising from {hf0:.1e} to {hf1:.1e} ({:.0}×). (d) Reconstructions of a test scene by TSVD (σ ≥ {TAU}·σ₁, {} terms): the high-frequency error, relative to the scene's energy, is {b_clean:.3} on the uniform system, {b_plain:.3} with non-uniformity (plain TSVD) and {b_reduced:.3} with the reduced model dropping the first {DROP} term{}. {} Reconstructed: the whole system (sizes from the issue, blur, the non-uniformity's sizes and seed, the scene and the truncation), since the book's figure is of a measured camera.",
-        hf1 / hf0,
-        rec.terms,
-        if DROP == 1 { "" } else { "s" },
-        if reduced_helps {
-            "Dropping the leading term removes most of the banding, as the text describes.".to_string()
-        } else {
-            format!("In this simulation the reduced model does not remove the banding, and the text's claim that it does is not reproduced here. The calibration's offset term has the uniform object as its object-space vector, so the first singular vector mixes the offset pattern with the image of a uniform scene, and a fraction (‖H₀·1‖²/σ₁², {outside:.2} here) of the pixel-scale offset pattern stays outside it. The capture's mismatch o·(1 − Σx) keeps that fraction when a few leading terms are dropped, and the small singular values turn it into the same banding with and without the reduced model.")
-        },
-    );
+    let bands = Banding {
+        clean: b_clean,
+        plain: b_plain,
+        reduced: b_reduced,
+        dark: b_dark,
+    };
     Ok(Figure {
         id: ID.into(),
         title: TITLE.into(),
-        caption,
+        caption: caption(s1n / s1c, hf0, hf1, rec.terms, &bands, outside),
         parameters: parameters(),
         quantities,
         checks,
-        panels: panels(&clean, &nonuniform, &rec.maps),
+        panels: panels(&sys.clean, &sys.nonuniform, &rec.maps),
     })
 }
 
+/// The banding measure of the four reconstructions.
+struct Banding {
+    clean: f64,
+    plain: f64,
+    reduced: f64,
+    dark: f64,
+}
+
+fn caption(s_ratio: f64, hf0: f64, hf1: f64, terms: usize, b: &Banding, outside: f64) -> String {
+    let verdict = if b.reduced < 0.5 * b.plain {
+        "Dropping the leading term removes most of the banding, as the text describes.".to_string()
+    } else {
+        format!("In this simulation the reduced model does not remove the banding ({:.3} against {:.3}), and the text's claim that it does is not reproduced here (the check marked as failing). The calibration's offset term has the uniform object as its object-space vector, so the first singular vector mixes the offset pattern with the image of a uniform scene, and a fraction (‖H₀·1‖²/σ₁², {outside:.2} here) of the pixel-scale offset pattern stays outside it. The capture's mismatch o·(1 − Σx) keeps that fraction when a few leading terms are dropped, and the small singular values turn it into the same banding with and without the reduced model.", b.reduced, b.plain)
+    };
+    format!(
+        "A simulated COMP-I characterisation: a 3×3 array of sub-imagers, each sampling a 50×50-pixel object with 15×15 detector pixels three object pixels wide at its own third-pixel offset (Gaussian blur σ = 0.5 object pixel), is scanned with a unit point source, one column of H per object pixel (2025 × 2500). With fixed-pattern non-uniformity (pixel gains 1 + {GAIN_STD}·N(0,1), pixel offsets {OFFSET_STD:e}·N(0,1) of a uniform unit scene's reading, seed {SEED}) every calibration frame carries the offset pattern, so H gains a rank-one term o·1ᵀ: (a) σ₁ rises {s_ratio:.2}× and (b)–(c) the leading object-space singular vector picks up pixel-scale structure, its energy above half the object Nyquist frequency rising from {hf0:.1e} to {hf1:.1e} ({:.0}×). (d) Reconstructions of a test scene by TSVD (σ ≥ {TAU}·σ₁, {terms} terms): the high-frequency error, relative to the scene's energy, is {:.4} on the uniform system, {:.3} with non-uniformity (plain TSVD), {:.3} with the reduced model dropping the first {DROP} term{} and {:.4} when the offsets, measured with a dark frame, are subtracted from every calibration frame and from the capture. {verdict} The dark frame removes the banding: the gains alone are a consistent part of the measured H. Reconstructed: the whole system (sizes from the issue, blur, the non-uniformity's sizes and seed, the scene and the truncation), since the book's figure is of a measured camera.",
+        hf1 / hf0,
+        b.clean,
+        b.plain,
+        b.reduced,
+        if DROP == 1 { "" } else { "s" },
+        b.dark,
+    )
+}
+
 /// The four panels: spectra, the two sets of vectors, the reconstructions.
-fn panels(clean: &Tsvd, nonuniform: &Tsvd, recon: &[Array2<f64>; 4]) -> Vec<Panel> {
+fn panels(clean: &Tsvd, nonuniform: &Tsvd, recon: &[Array2<f64>; 5]) -> Vec<Panel> {
     let recon_labels = [
         "scene",
         "uniform system",
         "non-uniform, TSVD",
         "non-uniform, reduced",
+        "dark-frame corrected",
     ];
     let recon_maps = recon
         .iter()

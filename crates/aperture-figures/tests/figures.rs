@@ -2,7 +2,7 @@
 //! with their analytic or published expectation here as well (so a check
 //! whose expectation drifted would still be caught).
 
-use aperture_figures::{by_id, known_ids, select, Figure, FigureError, Panel};
+use aperture_figures::{by_id, fig_10_33, known_ids, select, Figure, FigureError, Panel};
 use std::sync::OnceLock;
 
 /// Each figure computed once for the whole test binary (several tests read
@@ -206,7 +206,29 @@ fn fig_10_23_24_spot_scales_and_airy_does_not() {
 #[test]
 fn fig_10_33_nonuniformity_raises_sigma1_and_structures_v1() {
     let f = build("10.33").unwrap();
-    assert_all_hold(f);
+    show(f);
+    // every check holds but the text's reduced-model claim, which this
+    // simulation does not reproduce (aperture_figures::compi derives why)
+    for c in &f.checks {
+        assert!(c.value.is_finite(), "{}", c.name);
+        assert_eq!(
+            c.holds,
+            c.name != fig_10_33::NOT_REPRODUCED,
+            "{}: {} against {} ({})",
+            c.name,
+            c.value,
+            c.expected,
+            c.rule
+        );
+    }
+    // the derivation predicts the reduced model changes the banding little:
+    // the mismatch (1 − Σx)·o lies mostly outside u₁ and reaches the small
+    // singular values with or without the leading term
+    let ratio = value(f, fig_10_33::NOT_REPRODUCED);
+    assert!(
+        (0.9..1.1).contains(&ratio),
+        "reduced / plain banding {ratio}"
+    );
     let q = |name: &str| {
         f.quantities
             .iter()
@@ -231,9 +253,16 @@ fn fig_10_33_nonuniformity_raises_sigma1_and_structures_v1() {
         panic!("spectra")
     };
     assert!(l.log_y && l.series.len() == 2);
-    for p in &f.panels[1..] {
+    // the dark frame removes what the reduced model does not
+    let (b_dark, b_plain) = (
+        q("banding_dark_frame_corrected"),
+        q("banding_nonuniform_plain_tsvd"),
+    );
+    assert!(b_dark < 0.1 * b_plain, "banding {b_dark} against {b_plain}");
+    for (k, p) in f.panels[1..].iter().enumerate() {
         let Panel::Maps(m) = p else { panic!("maps") };
-        assert_eq!(m.maps.len(), 4);
+        // two sets of four vectors, then the scene and four reconstructions
+        assert_eq!(m.maps.len(), if k == 2 { 5 } else { 4 });
         assert_eq!(m.maps[0].values.dim(), (50, 50));
         assert!(m
             .maps
