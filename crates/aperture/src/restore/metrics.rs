@@ -121,6 +121,41 @@ pub fn ssim_masked(
     Ok((n > 0).then(|| sum / n as f64))
 }
 
+/// The horizontal window pass of `x`, `y`, `x²`, `y²` and `xy`: per image
+/// row `i`, five planes of `vc` sums laid out one after the other
+/// (`[i][plane][j]`). Each sum adds its eleven terms `w_k·a` (`w_k·a·a`,
+/// `w_k·a·b`) in window order from 0, so the sums are those of a per-pixel
+/// loop bit for bit, while the loop over `j` is contiguous (vectorised).
+fn horizontal_pass(
+    xs: &[f64],
+    ys: &[f64],
+    rows: usize,
+    cols: usize,
+    vc: usize,
+    w: &[f64; SSIM_WINDOW],
+) -> Vec<f64> {
+    let mut h = vec![0.0f64; rows * 5 * vc];
+    h.par_chunks_mut(5 * vc).enumerate().for_each(|(i, out)| {
+        let (xr, yr) = (&xs[i * cols..(i + 1) * cols], &ys[i * cols..(i + 1) * cols]);
+        let (mx, rest) = out.split_at_mut(vc);
+        let (my, rest) = rest.split_at_mut(vc);
+        let (xx, rest) = rest.split_at_mut(vc);
+        let (yy, xy) = rest.split_at_mut(vc);
+        for (k, wk) in w.iter().enumerate() {
+            let (xk, yk) = (&xr[k..k + vc], &yr[k..k + vc]);
+            for j in 0..vc {
+                let (a, b) = (xk[j], yk[j]);
+                mx[j] += wk * a;
+                my[j] += wk * b;
+                xx[j] += wk * a * a;
+                yy[j] += wk * b * b;
+                xy[j] += wk * a * b;
+            }
+        }
+    });
+    h
+}
+
 /// The SSIM map over every full window ("valid" positions: `(rows − 10) ×
 /// (cols − 10)`; entry `(i, j)` is the window centred at pixel `(i+5, j+5)`).
 ///
@@ -146,40 +181,28 @@ pub fn ssim_map(
     let x = image.as_standard_layout();
     let y = reference.as_standard_layout();
     let (xs, ys) = (x.as_slice().unwrap_or(&[]), y.as_slice().unwrap_or(&[]));
-    // horizontal pass of x, y, x², y², xy: five planes of rows × vc
-    let mut h = vec![[0.0f64; 5]; rows * vc];
-    h.par_chunks_mut(vc).enumerate().for_each(|(i, out)| {
-        let (xr, yr) = (&xs[i * cols..(i + 1) * cols], &ys[i * cols..(i + 1) * cols]);
-        for (j, o) in out.iter_mut().enumerate() {
-            let mut acc = [0.0; 5];
-            for (k, wk) in w.iter().enumerate() {
-                let (a, b) = (xr[j + k], yr[j + k]);
-                acc[0] += wk * a;
-                acc[1] += wk * b;
-                acc[2] += wk * a * a;
-                acc[3] += wk * b * b;
-                acc[4] += wk * a * b;
-            }
-            *o = acc;
-        }
-    });
+    let h = horizontal_pass(xs, ys, rows, cols, vc, &w);
     let c1 = (SSIM_K1 * data_range).powi(2);
     let c2 = (SSIM_K2 * data_range).powi(2);
     // vertical pass and the SSIM map
     let mut map = vec![0.0f64; vr * vc];
     map.par_chunks_mut(vc).enumerate().for_each(|(i, out)| {
-        for (j, o) in out.iter_mut().enumerate() {
-            let mut acc = [0.0; 5];
-            for (k, wk) in w.iter().enumerate() {
-                let v = &h[(i + k) * vc + j];
-                for (a, b) in acc.iter_mut().zip(v) {
-                    *a += wk * b;
-                }
+        let mut acc = vec![0.0f64; 5 * vc];
+        for (k, wk) in w.iter().enumerate() {
+            let row = &h[(i + k) * 5 * vc..(i + k + 1) * 5 * vc];
+            for (a, b) in acc.iter_mut().zip(row) {
+                *a += wk * b;
             }
-            let (mx, my) = (acc[0], acc[1]);
-            let vx = acc[2] - mx * mx;
-            let vy = acc[3] - my * my;
-            let cxy = acc[4] - mx * my;
+        }
+        let (mxs, rest) = acc.split_at(vc);
+        let (mys, rest) = rest.split_at(vc);
+        let (xxs, rest) = rest.split_at(vc);
+        let (yys, xys) = rest.split_at(vc);
+        for (j, o) in out.iter_mut().enumerate() {
+            let (mx, my) = (mxs[j], mys[j]);
+            let vx = xxs[j] - mx * mx;
+            let vy = yys[j] - my * my;
+            let cxy = xys[j] - mx * my;
             *o = ((2.0 * mx * my + c1) * (2.0 * cxy + c2))
                 / ((mx * mx + my * my + c1) * (vx + vy + c2));
         }
@@ -191,6 +214,72 @@ pub fn ssim_map(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The pre-vectorisation SSIM map (one pixel at a time, five sums per
+    /// window position), kept as the reference of the fast passes.
+    fn ssim_map_per_pixel(x: &Array2<f64>, y: &Array2<f64>, l: f64) -> Vec<f64> {
+        let w = window();
+        let (rows, cols) = x.dim();
+        let (vr, vc) = (rows - SSIM_WINDOW + 1, cols - SSIM_WINDOW + 1);
+        let mut h = vec![[0.0f64; 5]; rows * vc];
+        for i in 0..rows {
+            for j in 0..vc {
+                let mut acc = [0.0; 5];
+                for (k, wk) in w.iter().enumerate() {
+                    let (a, b) = (x[[i, j + k]], y[[i, j + k]]);
+                    acc[0] += wk * a;
+                    acc[1] += wk * b;
+                    acc[2] += wk * a * a;
+                    acc[3] += wk * b * b;
+                    acc[4] += wk * a * b;
+                }
+                h[i * vc + j] = acc;
+            }
+        }
+        let (c1, c2) = ((SSIM_K1 * l).powi(2), (SSIM_K2 * l).powi(2));
+        let mut map = vec![0.0; vr * vc];
+        for i in 0..vr {
+            for j in 0..vc {
+                let mut acc = [0.0; 5];
+                for (k, wk) in w.iter().enumerate() {
+                    for (a, b) in acc.iter_mut().zip(&h[(i + k) * vc + j]) {
+                        *a += wk * b;
+                    }
+                }
+                let (mx, my) = (acc[0], acc[1]);
+                let (vx, vy, cxy) = (acc[2] - mx * mx, acc[3] - my * my, acc[4] - mx * my);
+                map[i * vc + j] = ((2.0 * mx * my + c1) * (2.0 * cxy + c2))
+                    / ((mx * mx + my * my + c1) * (vx + vy + c2));
+            }
+        }
+        map
+    }
+
+    #[test]
+    fn fast_ssim_map_is_the_per_pixel_map_bit_for_bit() {
+        // a smooth pattern, a noisy copy, odd and even non-square shapes
+        for (rows, cols) in [(11, 11), (37, 64), (64, 23), (130, 97)] {
+            let x = Array2::from_shape_fn((rows, cols), |(i, j)| {
+                0.5 + 0.4 * ((i as f64 * 0.37).sin() * (j as f64 * 0.21).cos())
+            });
+            let y = Array2::from_shape_fn((rows, cols), |(i, j)| {
+                let h = (i * 7919 + j * 104_729) % 1000;
+                (x[[i, j]] + (h as f64 / 1000.0 - 0.5) * 0.2).clamp(0.0, 1.0)
+            });
+            for l in [1.0, 255.0] {
+                let fast = ssim_map(&x, &y, l).unwrap();
+                let slow = ssim_map_per_pixel(&x, &y, l);
+                assert_eq!(fast.len(), slow.len());
+                for (a, b) in fast.iter().zip(&slow) {
+                    assert_eq!(
+                        a.to_bits(),
+                        b.to_bits(),
+                        "{rows}×{cols}, L = {l}: {a} vs {b}"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn window_is_normalised_and_errors_are_caught() {

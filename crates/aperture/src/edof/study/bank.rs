@@ -181,11 +181,13 @@ impl PsfBank {
         }
         let part = self.scene_part(scene, noise, prior)?;
         let light = self.light;
-        // one filter for every distance, prepared once per scene
+        // one filter for every distance, prepared once per scene; the
+        // distances are independent (own seed, own images), so they run in
+        // parallel and are collected in list order
         let wiener = part.wiener.with_noise(NoiseLevel::Model(*noise))?;
         self.entries
-            .iter()
-            .zip(&part.blurred)
+            .par_iter()
+            .zip(part.blurred.par_iter())
             .enumerate()
             .map(|(k, ((z, w20, _), blurred))| {
                 let draw = noise.with_seed(noise.seed.wrapping_add(k as u64));

@@ -37,8 +37,10 @@ use crate::error::{require_finite, require_positive, Error, Result};
 use ndarray::Array2;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use rand_distr::{Distribution, Poisson, StandardNormal};
+use rand_distr::StandardNormal;
 use rayon::prelude::*;
+
+mod poisson;
 
 /// Largest full-well capacity accepted, in electrons.
 pub const MAX_FULL_WELL_E: f64 = 1e12;
@@ -95,18 +97,17 @@ fn splitmix64(mut z: u64) -> u64 {
 }
 
 /// One Poisson draw of mean `lambda ≥ 0` (0 for 0; the mean itself beyond
-/// the sampler's range, where the relative noise is below 1e-9).
+/// the sampler's range, where the relative noise is below 1e-9): the draw
+/// of `rand_distr::Poisson` bit for bit, with a cheap set-up
+/// ([`poisson`]).
 fn poisson_draw(lambda: f64, rng: &mut StdRng) -> f64 {
     if lambda <= 0.0 {
         return 0.0;
     }
-    if lambda >= Poisson::<f64>::MAX_LAMBDA {
+    if lambda >= poisson::MAX_LAMBDA || !lambda.is_finite() {
         return lambda;
     }
-    match Poisson::new(lambda) {
-        Ok(p) => p.sample(rng),
-        Err(_) => lambda,
-    }
+    poisson::sample(lambda, rng)
 }
 
 impl NoiseModel {
@@ -255,7 +256,7 @@ impl NoiseModel {
                         clipped += 1;
                         e = fw;
                     }
-                    let code = (e.max(0.0) * inv_gain).round();
+                    let code = poisson::round_nonneg(e.max(0.0) * inv_gain);
                     *o = code.min(max_dn as f64) as u32;
                 }
                 clipped
