@@ -126,6 +126,8 @@ pub fn ssim_masked(
 /// (`[i][plane][j]`). Each sum adds its eleven terms `w_k·a` (`w_k·a·a`,
 /// `w_k·a·b`) in window order from 0, so the sums are those of a per-pixel
 /// loop bit for bit, while the loop over `j` is contiguous (vectorised).
+// one index over seven slices of length `vc`: clearer than a six-fold zip
+#[allow(clippy::needless_range_loop)]
 fn horizontal_pass(
     xs: &[f64],
     ys: &[f64],
