@@ -289,6 +289,23 @@ impl CassiOperator {
         z
     }
 
+    /// `rᵀ(ΦΦᵀ)⁻¹r` with the unblurred `ΦΦᵀ` (one shot: `Σ r²/R`, the zeros
+    /// of `R` guarded as in [`CassiOperator::inverse_phi_sum`]; several: the
+    /// per-pixel block solve): the squared residual norm in the metric whose
+    /// gradient step is GAP's data step.
+    pub fn weighted_norm_sq(&self, r: &Planes) -> f64 {
+        if self.shots() == 1 {
+            return r
+                .data
+                .iter()
+                .zip(&self.inv_phi_sum[0])
+                .map(|(a, w)| a * a * w)
+                .sum();
+        }
+        let z = self.gram_solve(r, 0.0);
+        r.data.iter().zip(&z.data).map(|(a, b)| a * b).sum()
+    }
+
     /// `out += Φᵀ(ΦΦᵀ + γI)⁻¹ r` (with blur `Bᵀ` in front): the data step of
     /// GAP (`γ = 0`) and ADMM.
     pub fn project_add(&self, r: &Planes, gamma: f64, out: &mut Planes) {

@@ -74,7 +74,7 @@ mod tests {
     /// The accelerated loop as written in the paper, with Φv computed again
     /// at the top of each iteration (two forwards per iteration).
     fn two_forward_gap(op: &CassiOperator, y: &Planes, s: &Settings) -> Planes {
-        let mut tv = TvDenoiser::for_settings(s);
+        let mut tv = TvDenoiser::for_settings(s, op);
         let mut v = op.baseline(y).unwrap();
         let mut x = v.clone();
         let mut y_acc = y.clone();
@@ -112,7 +112,7 @@ mod tests {
         s.tolerance = 0.0;
         s.trace = false;
         let want = two_forward_gap(&op, &y, &s);
-        let mut tv = TvDenoiser::for_settings(&s);
+        let mut tv = TvDenoiser::for_settings(&s, &op);
         let (got, _) = run(&op, &y, &s, &mut tv, None).unwrap();
         let bits = |p: &Planes| p.data.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&got), bits(&want));

@@ -10,7 +10,9 @@
 //!   end. Cubes are expected on a scale of about 1 (the synthetic cubes have
 //!   a maximum of 1); the weights are in the cube's units.
 //! - The denoiser is band-by-band 2D TV, 5 passes of Chambolle's algorithm
-//!   ([`crate::tv`]), in f64 (`tv_precision = F32` runs it in f32).
+//!   ([`crate::tv`]) for a dispersion of 2 or more pixels per band and 10
+//!   for 1 pixel per band ([`default_tv_steps`]), in f64
+//!   (`tv_precision = F32` runs it in f32).
 //! - Stopping rule: stop when `‖v_k − v_{k−1}‖ ≤ tolerance·‖v_{k−1}‖` for the
 //!   successive denoised iterates `v` (default tolerance 10⁻⁶), or after the
 //!   iteration count.
@@ -31,6 +33,24 @@ use crate::operator::CassiOperator;
 use crate::tv::{denoise_planes, tv_norm, TvPrecision, TvWorkspace, DEFAULT_TV_TOLERANCE};
 use crate::{metrics, Error, Planes, Result};
 use std::time::Instant;
+
+/// The default Chambolle passes per denoise for a dispersion of `d` pixels
+/// per band: 5 (the reference's count) for `d ≥ 2`, 10 for `d = 1`.
+///
+/// At `d = 1` adjacent bands reach the detector one pixel apart, so the data
+/// step leaves each band with the nearly identical, one-pixel-shifted
+/// pattern of its neighbours; the 5-pass prox is too far from the TV
+/// minimiser to remove it, and `d = 1` loses 1.0–1.6 dB against `d = 2`
+/// (chart, mask seeds 1, 3, 4, 5). Ten passes cut that to 0.3–0.6 dB at 1.6×
+/// the time per iteration. A rule on the operator, fixed for every cube; it
+/// was found on the ColorChecker chart.
+pub fn default_tv_steps(d: usize) -> usize {
+    if d <= 1 {
+        10
+    } else {
+        5
+    }
+}
 
 /// Largest iteration count accepted.
 pub const MAX_ITERATIONS: usize = 100_000;
@@ -57,8 +77,9 @@ pub struct Settings {
     pub weight_start: f64,
     /// Denoiser weight of the last iteration.
     pub weight_stop: f64,
-    /// Chambolle passes per TV denoise.
-    pub tv_steps: usize,
+    /// Chambolle passes per TV denoise; `None` (the default): the operator's
+    /// [`default_tv_steps`].
+    pub tv_steps: Option<usize>,
     /// GAP only: the accelerated update `y_k = y_{k−1} + (y − Φv_{k−1})`.
     pub accelerated: bool,
     /// ADMM only: the penalty `γ` of `(ΦᵀΦ + γI)⁻¹` (default 0.01).
@@ -85,7 +106,7 @@ impl Settings {
             iterations: 100,
             weight_start: 0.3,
             weight_stop: 0.01,
-            tv_steps: 5,
+            tv_steps: None,
             accelerated: true,
             admm_gamma: 0.01,
             twist_lambda1: 1e-4,
@@ -126,11 +147,11 @@ impl Settings {
                 ));
             }
         }
-        if !(1..=1000).contains(&self.tv_steps) {
+        if let Some(n) = self.tv_steps.filter(|n| !(1..=1000).contains(n)) {
             return Err(Error::invalid(
                 "tv_steps",
-                self.tv_steps,
-                "must be in 1..=1000 (default 5)",
+                n,
+                "must be in 1..=1000 (default: 10 for a dispersion of 1 px per band, 5 otherwise)",
             ));
         }
         if !(self.admm_gamma.is_finite() && self.admm_gamma >= 0.0) {
@@ -151,6 +172,12 @@ impl Settings {
             return Err(Error::invalid("tolerance", self.tolerance, "must be >= 0"));
         }
         Ok(())
+    }
+
+    /// The Chambolle passes used on `op`: `tv_steps`, or [`default_tv_steps`].
+    pub fn tv_steps_for(&self, op: &CassiOperator) -> usize {
+        self.tv_steps
+            .unwrap_or_else(|| default_tv_steps(op.dispersion_px()))
     }
 
     /// The weight of iteration `k` (geometric from start to stop).
@@ -216,11 +243,12 @@ impl TvDenoiser {
         }
     }
 
-    /// The denoiser of `settings`: its passes and sample type.
-    pub fn for_settings(settings: &Settings) -> Self {
+    /// The denoiser of `settings` on `op`: its passes
+    /// ([`Settings::tv_steps_for`]) and sample type.
+    pub fn for_settings(settings: &Settings, op: &CassiOperator) -> Self {
         TvDenoiser {
             workspace: TvWorkspace::with_precision(settings.tv_precision),
-            ..TvDenoiser::new(settings.tv_steps)
+            ..TvDenoiser::new(settings.tv_steps_for(op))
         }
     }
 }
@@ -273,12 +301,28 @@ impl<'a> Tracker<'a> {
         r: Option<&Planes>,
         prev: Option<&Planes>,
     ) -> Result<bool> {
+        let trace = match (self.settings.trace, r) {
+            (true, Some(r)) => {
+                let rn = r.norm();
+                Some((0.5 * rn * rn + self.settings.weight(k) * tv_norm(v), rn))
+            }
+            _ => None,
+        };
+        self.record_objective(k, v, trace, prev)
+    }
+
+    /// As [`Tracker::record`] with the solver's own objective and residual
+    /// norm `‖y − Φv‖` (`None`: nothing traced).
+    pub(crate) fn record_objective(
+        &mut self,
+        k: usize,
+        v: &Planes,
+        trace: Option<(f64, f64)>,
+        prev: Option<&Planes>,
+    ) -> Result<bool> {
         self.report.iterations = k + 1;
-        if let (true, Some(r)) = (self.settings.trace, r) {
-            let rn = r.norm();
-            self.report
-                .objective
-                .push(0.5 * rn * rn + self.settings.weight(k) * tv_norm(v));
+        if let (true, Some((objective, rn))) = (self.settings.trace, trace) {
+            self.report.objective.push(objective);
             self.report.residual.push(if self.y_norm > 0.0 {
                 rn / self.y_norm
             } else {
@@ -351,7 +395,7 @@ pub fn reconstruct(
     settings: &Settings,
     truth: Option<&Planes>,
 ) -> Result<(Planes, Report)> {
-    let mut tv = TvDenoiser::for_settings(settings);
+    let mut tv = TvDenoiser::for_settings(settings, op);
     reconstruct_with(op, y, settings, &mut tv, truth)
 }
 

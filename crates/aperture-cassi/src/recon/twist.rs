@@ -1,25 +1,44 @@
 //! TwIST with a denoiser: J. M. Bioucas-Dias & M. A. T. Figueiredo, "A new
 //! TwIST: two-step iterative shrinkage/thresholding algorithms for image
-//! restoration", IEEE TIP 16, 2992 (2007), eqs. (15)–(16) and §IV-A.
+//! restoration", IEEE TIP 16, 2992 (2007), eqs. (15)–(16), §IV-A (the
+//! parameters) and §IV-B (the monotone variant).
 //!
-//! On the normalised operator `Φ̃ = Φ/√m`, `m = max R` (so the largest
-//! eigenvalue of `Φ̃ᵀΦ̃` is at most 1 for one shot):
-//! - `Γ(x) = D(x + Φ̃ᵀ(ỹ − Φ̃x); w_k)`, `ỹ = y/√m`, i.e.
-//!   `x + Φᵀ(y − Φx)/m`;
-//! - `x₁ = Γ(x₀)`, then `x_{t+1} = (1 − α)x_{t−1} + (α − β)x_t + β·Γ(x_t)`;
-//! - with `κ = ξ₁/ξ_m` (`ξ_m = 1`): `ρ = (1 − κ)/(1 + κ)`,
-//!   `α = 2/(1 + √(1 − ρ²))`, `β = 2α/(ξ₁ + ξ_m)` (the authors' code).
+//! The data term is measured in the metric `P = (ΦΦᵀ)⁻¹` (the unblurred
+//! `ΦΦᵀ`, see [`CassiOperator::weighted_norm_sq`]), so the objective is
+//! `f(x) = ½(y − Φx)ᵀP(y − Φx) + w·TV(x)`. Its gradient step of length 1 is
+//! GAP's data step, and the eigenvalues of `ΦᵀPΦ` lie in `[0, 1]`
+//! (`ξ_m = 1`, the largest; exactly 1 without blur) — the preconditioned
+//! form of the paper's normalised operator:
+//! - the IST step `Γ(x) = D(x + Φᵀ P(y − Φx); w_k)` (`D` the denoiser, the
+//!   proximal map of `w·TV`);
+//! - `x₀ = Φᵀ P y` (the baseline), `x₁ = Γ(x₀)`, then the two-step update
+//!   `x_{t+1} = (1 − α)x_{t−1} + (α − β)x_t + β·Γ(x_t)`;
+//! - with `κ = ξ₁/ξ_m`: `ρ = (1 − κ)/(1 + κ)`, `α = 2/(1 + √(1 − ρ²))`,
+//!   `β = 2α/(ξ₁ + ξ_m)` (eq. (27) of the paper and the authors' code);
+//!   `ξ₁` is [`super::Settings::twist_lambda1`].
+//! - Monotone safeguard (MTwIST, §IV-B): when the two-step candidate raises
+//!   `f` (at this iteration's weight) above `f(x_t)`, the IST step `Γ(x_t)` is
+//!   taken instead; when that raises it too (the TV prox is inexact: a few
+//!   Chambolle passes), `x_t` is kept. So at a fixed weight the objective
+//!   trace never rises (tested); along the falling weight schedule each step
+//!   is compared at its own weight.
 //!
-//! The denoiser weight of iteration `k` is the schedule's `w_k`, the TV
-//! weight of the normalised problem `½‖ỹ − Φ̃x‖² + w·TV(x)`; `x₀ = Φᵀ(y/R)`.
-//! Monotone safeguard (the paper's MTwIST, §IV-B): when the two-step
-//! candidate raises that objective above the current iterate's, the
-//! plain IST step `Γ(x_t)` is taken instead.
+//! The objective trace of the report is this `f` at the iterate's weight. A
+//! kept iterate ends the run by the stopping rule only when the weight is
+//! fixed (`weight_start = weight_stop`); on the schedule the next weight may
+//! descend again.
 
 use super::{residual_into, Denoiser, Report, Settings, Tracker};
 use crate::operator::CassiOperator;
 use crate::tv::tv_norm;
 use crate::{Planes, Result};
+
+/// `α` and `β` of the two-step update from `ξ₁` (with `ξ_m = 1`).
+pub fn twist_parameters(lambda1: f64) -> (f64, f64) {
+    let rho = (1.0 - lambda1) / (1.0 + lambda1);
+    let alpha = 2.0 / (1.0 + (1.0 - rho * rho).sqrt());
+    (alpha, 2.0 * alpha / (lambda1 + 1.0))
+}
 
 pub(crate) fn run(
     op: &CassiOperator,
@@ -29,14 +48,9 @@ pub(crate) fn run(
     truth: Option<&Planes>,
 ) -> Result<(Planes, Report)> {
     let mut tracker = Tracker::new(settings, y, truth);
-    let m = (0..op.shots())
-        .flat_map(|s| op.phi_sum(s).iter().cloned())
-        .fold(0.0f64, f64::max)
-        * op.shots() as f64;
-    let l1 = settings.twist_lambda1;
-    let rho = (1.0 - l1) / (1.0 + l1);
-    let alpha = 2.0 / (1.0 + (1.0 - rho * rho).sqrt());
-    let beta = 2.0 * alpha / (l1 + 1.0);
+    let (alpha, beta) = twist_parameters(settings.twist_lambda1);
+    let objective =
+        |res: &Planes, v: &Planes, w: f64| 0.5 * op.weighted_norm_sq(res) + w * tv_norm(v);
     let mut x = op.baseline(y)?;
     let mut x_prev = x.clone();
     let mut xi = x.clone();
@@ -47,7 +61,7 @@ pub(crate) fn run(
     for k in 0..settings.iterations {
         let w = settings.weight(k);
         xi.data.copy_from_slice(&x.data);
-        op.adjoint_add_weighted(&r, None, 1.0 / m, &mut xi);
+        op.project_add(&r, 0.0, &mut xi);
         denoiser.denoise(&xi, &mut g, w, k)?;
         // the two-step candidate, written into x_prev (x_{t−1} is not needed after)
         if k == 0 {
@@ -60,15 +74,33 @@ pub(crate) fn run(
                 .for_each(|(p, (c, gg))| *p = (1.0 - alpha) * *p + (alpha - beta) * c + beta * gg);
         }
         residual_into(op, y, &x_prev, &mut r_cand);
-        let objective = |res: &Planes, v: &Planes| 0.5 * res.norm().powi(2) / m + w * tv_norm(v);
-        if k > 0 && objective(&r_cand, &x_prev) > objective(&r, &x) {
-            // monotone safeguard: fall back to the IST step Γ(x_t)
-            x_prev.data.copy_from_slice(&g.data);
-            residual_into(op, y, &x_prev, &mut r_cand);
+        let mut f_cand = objective(&r_cand, &x_prev, w);
+        let mut stalled = false;
+        if k > 0 {
+            let f_now = objective(&r, &x, w);
+            if f_cand > f_now {
+                if std::env::var("TWDBG").is_ok() { eprint!("R{k} "); }
+                // monotone safeguard: fall back to the IST step Γ(x_t)
+                x_prev.data.copy_from_slice(&g.data);
+                residual_into(op, y, &x_prev, &mut r_cand);
+                f_cand = objective(&r_cand, &x_prev, w);
+                if f_cand > f_now {
+                    // the inexact prox did not descend either: keep x_t
+                    x_prev.data.copy_from_slice(&x.data);
+                    r_cand.data.copy_from_slice(&r.data);
+                    f_cand = f_now;
+                    stalled = true;
+                    if std::env::var("TWDBG").is_ok() { eprint!("S{k} "); }
+                }
+            }
         }
         std::mem::swap(&mut x_prev, &mut x);
         std::mem::swap(&mut r, &mut r_cand);
-        if tracker.record(k, &x, Some(&r), Some(&x_prev))? {
+        let trace = settings.trace.then(|| (f_cand, r.norm()));
+        // a stall ends the run only at a fixed weight (the next weight may descend)
+        let fixed = settings.weight_start == settings.weight_stop;
+        let prev = (!stalled || fixed).then_some(&x_prev);
+        if tracker.record_objective(k, &x, trace, prev)? {
             break;
         }
     }

@@ -280,7 +280,7 @@ pub fn reconstruct(
         }
     }
     let truth_planes = truth.map(Cube::to_planes);
-    let mut tv = TvDenoiser::for_settings(settings);
+    let mut tv = TvDenoiser::for_settings(settings, op);
     let den: &mut dyn Denoiser = match denoiser {
         Some(d) => d,
         None => &mut tv,
