@@ -287,3 +287,80 @@ fn an_acquisition_whose_mask_is_too_narrow_exits_2_naming_mask_npy() {
         "mask.npy",
     );
 }
+
+#[test]
+fn a_mat_truth_is_read_with_mat_var_in_reconstruct() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().join("d3.toml");
+    std::fs::write(
+        &d,
+        "[cassi]\nbands_nm = { start = 450, stop = 650, count = 3 }\n",
+    )
+    .unwrap();
+    let d = d.to_str().unwrap();
+    let sim = dir.path().join("sim");
+    let s = sim.to_str().unwrap();
+    let two = mat_fixture("cube_two.mat");
+    ok(&[
+        "cassi",
+        "simulate",
+        d,
+        "--cube",
+        &two,
+        "--mat-var",
+        "img32",
+        "--bands-nm",
+        "450:650:3",
+        "--out",
+        s,
+        "--json",
+    ]);
+    let recon = |truth: &str, extra: &[&str], out: &str| {
+        let mut args = vec![
+            "cassi",
+            "reconstruct",
+            s,
+            "--iterations",
+            "5",
+            "--truth",
+            truth,
+            "--out",
+            out,
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        ok(&args)
+    };
+    // the same cube as truth.npy (written by simulate) and as the .mat variable
+    let npy = sim.join("truth.npy");
+    let a = recon(
+        npy.to_str().unwrap(),
+        &[],
+        dir.path().join("r1").to_str().unwrap(),
+    );
+    let b = recon(
+        &two,
+        &["--mat-var", "img32"],
+        dir.path().join("r2").to_str().unwrap(),
+    );
+    assert!(a["psnr_db"].as_f64().unwrap().is_finite());
+    for key in ["psnr_db", "ssim", "sam_deg", "psnr_per_band_db"] {
+        assert!(!a[key].is_null(), "{key}");
+        assert_eq!(a[key], b[key], "{key}");
+    }
+    // two 3-D variables and no --mat-var: exit 2 naming the flag, nothing written
+    let bad = dir.path().join("bad");
+    fails_naming(
+        &[
+            "cassi",
+            "reconstruct",
+            s,
+            "--truth",
+            &two,
+            "--out",
+            bad.to_str().unwrap(),
+        ],
+        &bad,
+        "--mat-var",
+    );
+}

@@ -10,7 +10,7 @@ use aperture_cassi::tv::TvPrecision;
 use aperture_cassi::Cube;
 use aperture_io::cassi::CassiDesign;
 use aperture_io::cassi_files::{read_acquisition, read_design_masks, read_rgb};
-use aperture_io::cube::{parse_bands_arg, read_cube_opts, read_cube_with, CubeFormat, ReadOptions};
+use aperture_io::cube::{parse_bands_arg, read_cube_opts, CubeFormat, ReadOptions};
 use aperture_report::cassi_files::{CompareFiles, ReconstructionFiles, SimulationFiles};
 use aperture_workflows::cassi;
 use aperture_workflows::cassi::compare::{compare, CompareSpec};
@@ -135,9 +135,12 @@ pub struct ReconstructArgs {
     /// Sample type of the TV denoiser.
     #[arg(long, value_enum, default_value_t = PrecisionArg::F64)]
     pub precision: PrecisionArg,
-    /// The true cube (.npy with sidecar), for PSNR / SSIM / SAM.
+    /// The true cube (.npy with sidecar, .tiff, ENVI .hdr, .mat, a PNG folder), for PSNR / SSIM / SAM.
     #[arg(long)]
     pub truth: Option<PathBuf>,
+    /// The cube variable of a --truth .mat file (default: its only 3-D variable).
+    #[arg(long)]
+    pub mat_var: Option<String>,
     /// Output folder (default: the input folder).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -254,7 +257,14 @@ fn reconstruct_cmd(a: &ReconstructArgs) -> Result<()> {
     let truth = a
         .truth
         .as_ref()
-        .map(|p| read_cube_with(p, None, Some(&acq.design.bands_nm)))
+        .map(|p| {
+            let opts = ReadOptions {
+                bands_nm: None,
+                fallback_nm: Some(&acq.design.bands_nm),
+                mat_var: a.mat_var.as_deref(),
+            };
+            read_cube_opts(p, &opts)
+        })
         .transpose()?;
     let method = match a.method {
         MethodArg::GapTv => Method::GapTv,

@@ -75,6 +75,14 @@ pub fn colorchecker_linear_srgb() -> Vec<[f64; 3]> {
 /// maximum has `Y = 1`, then linear sRGB, clipping and encoding. A cube of
 /// reflectance × D65 renders its white as neutral (D65 is sRGB's white).
 pub fn render_srgb(cube: &Cube) -> Array3<f64> {
+    render_srgb_with_peak(cube, cube.max())
+}
+
+/// As [`render_srgb`] with the normalising radiance `peak` given: a flat
+/// spectrum at `peak` has `Y = 1`. Render a reconstruction with its truth
+/// cube's maximum so the two previews share one scale and compare pixel
+/// for pixel (a non-positive or non-finite `peak` renders black).
+pub fn render_srgb_with_peak(cube: &Cube, peak: f64) -> Array3<f64> {
     let (r, c, l) = cube.dim();
     let cmf = cie1931_cmf();
     let w: Vec<[f64; 3]> = cube
@@ -83,8 +91,7 @@ pub fn render_srgb(cube: &Cube) -> Array3<f64> {
         .map(|b| [0, 1, 2].map(|i| interpolate(&cmf.wavelengths_nm, &cmf.columns[i], *b)))
         .collect();
     let ysum: f64 = w.iter().map(|v| v[1]).sum();
-    let peak = cube.max();
-    let norm = if ysum > 0.0 && peak > 0.0 {
+    let norm = if ysum > 0.0 && peak.is_finite() && peak > 0.0 {
         1.0 / (ysum * peak)
     } else {
         0.0
@@ -136,5 +143,30 @@ mod tests {
         assert!(cc[23].iter().all(|c| *c < 0.05));
         // the red patch is red
         assert!(cc[14][0] > 3.0 * cc[14][1]);
+    }
+
+    #[test]
+    fn a_shared_peak_keeps_a_dimmer_cube_dimmer() {
+        let bands: Vec<f64> = (0..8).map(|k| 450.0 + 25.0 * k as f64).collect();
+        let bright = crate::synthetic::colorchecker_chart(8, 12, &bands).unwrap();
+        let mut dim = bright.clone();
+        dim.data.mapv_inplace(|v| 0.5 * v);
+        // each on its own maximum the two previews are identical
+        let (a, b) = (render_srgb(&bright), render_srgb(&dim));
+        assert!(a.iter().zip(b.iter()).all(|(x, y)| (x - y).abs() < 1e-12));
+        // on the bright cube's maximum the dim one has half the linear light
+        let c = render_srgb_with_peak(&dim, bright.max());
+        let mut checked = 0;
+        for (x, y) in a.iter().zip(c.iter()) {
+            let (lx, ly) = (srgb_decode(*x), srgb_decode(*y));
+            if lx > 1e-3 && lx < 0.999 {
+                assert!((ly - 0.5 * lx).abs() < 1e-9, "{lx} {ly}");
+                checked += 1;
+            }
+        }
+        assert!(checked > 100, "{checked}");
+        assert!(render_srgb_with_peak(&dim, f64::NAN)
+            .iter()
+            .all(|v| *v == 0.0));
     }
 }

@@ -158,10 +158,8 @@ fn coding_dispersion_and_solver_relations() {
     // d = 1 within 1 dB of d = 2
     let d1 = run(&sd_operator(1, 0.5, 4), &gap_s);
     println!("d = 1: {d1:.3}");
-    // The reference reports d = 1 within 1 dB of d = 2; here d = 1 is
-    // 1.04–1.24 dB lower over mask seeds 1, 4 and 5 (1.57 dB for seed 3):
-    // 1.3 dB is the bound this implementation meets, the gap is reported.
-    assert!((d1 - coded).abs() <= 1.3, "{d1} vs {coded}");
+    // with the default Chambolle passes of d = 1 (10, `default_tv_steps`)
+    assert!((d1 - coded).abs() <= 1.0, "{d1} vs {coded}");
     // ADMM-TV within 0.05 dB of accelerated GAP-TV; accelerated GAP beats plain GAP
     let admm = run(&op2, &Settings::new(Method::AdmmTv));
     let mut plain_s = gap_s.clone();
@@ -170,4 +168,20 @@ fn coding_dispersion_and_solver_relations() {
     println!("admm {admm:.3}, plain gap {plain:.3}");
     assert!((admm - coded).abs() <= 0.05, "{admm} vs {coded}");
     assert!(coded > plain, "{coded} vs {plain}");
+}
+
+#[test]
+fn twist_is_within_half_a_db_of_gap_tv_on_both_cubes() {
+    let op = sd_operator(2, 0.5, 4);
+    for (name, cube) in [("chart", chart()), ("astronaut", astronaut())] {
+        let (x, y) = measure(&op, &cube);
+        let (g, _) = gap(&op, &y, &x);
+        let s = Settings::new(Method::Twist);
+        let (t, rep) = reconstruct(&op, &y, &s, None).unwrap();
+        let (pg, pt) = (psnr_db(&g, &x).unwrap(), psnr_db(&t, &x).unwrap());
+        println!("{name}: gap-tv {pg:.3} dB, twist {pt:.3} dB");
+        assert!(pt >= pg - 0.5, "{name}: twist {pt} vs gap-tv {pg}");
+        assert_eq!(rep.objective.len(), rep.iterations);
+        assert!(rep.objective.iter().all(|f| f.is_finite()));
+    }
 }

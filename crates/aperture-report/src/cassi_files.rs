@@ -7,7 +7,7 @@
 use crate::band_strip::band_strip;
 use crate::error::{ReportError, ReportResult};
 use crate::spectral_plots::{regime_map_svg, spectra_svg, Spectrum};
-use aperture_cassi::colour::render_srgb;
+use aperture_cassi::colour::render_srgb_with_peak;
 use aperture_cassi::{Cube, Planes};
 use aperture_io::atomic::write_bytes;
 use aperture_io::cube::{write_cube, CubeFormat};
@@ -47,9 +47,10 @@ fn write_json(path: &Path, v: &serde_json::Value) -> ReportResult<()> {
     Ok(write_bytes(path, (text + "\n").as_bytes())?)
 }
 
-/// The sRGB preview of a cube as three channels in [0, 1].
-fn rgb_channels(cube: &Cube) -> [Array2<f64>; 3] {
-    let rgb = render_srgb(cube);
+/// The sRGB preview of a cube as three channels in [0, 1], normalised by
+/// `peak` (default: the cube's own maximum).
+fn rgb_channels(cube: &Cube, peak: Option<f64>) -> [Array2<f64>; 3] {
+    let rgb = render_srgb_with_peak(cube, peak.unwrap_or_else(|| cube.max()));
     let chan = |c: usize| rgb.index_axis(ndarray::Axis(2), c).to_owned();
     [chan(0), chan(1), chan(2)]
 }
@@ -96,7 +97,7 @@ impl<'a> SimulationFiles<'a> {
             cube,
             design_text,
             masks: Planes::from_arrays("mask", &sim.masks)?,
-            rgb: rgb_channels(cube),
+            rgb: rgb_channels(cube, None),
             summary: json("summary", &sim.summary)?,
         })
     }
@@ -151,7 +152,9 @@ pub fn spectra_plot(cube: &Cube, truth: Option<&Cube>) -> ReportResult<String> {
     spectra_svg("spectra at four pixels", &cube.bands_nm, &curves)
 }
 
-/// What `cassi reconstruct` writes: `cube` in the chosen formats, `rgb.png`,
+/// What `cassi reconstruct` writes: `cube` in the chosen formats, `rgb.png`
+/// (scaled by the truth cube's maximum when one is given, as `truth_rgb.png`
+/// is, so the two compare; by its own maximum otherwise),
 /// `bands.png` (labelled strip, its band centres as `bands_png_nm` in the
 /// summary), `spectra.svg` and `summary.json`.
 #[derive(Debug)]
@@ -175,7 +178,8 @@ impl<'a> ReconstructionFiles<'a> {
         summary["bands_png_nm"] = serde_json::json!(strip.bands_nm);
         Ok(Self {
             rec,
-            rgb: rgb_channels(&rec.cube),
+            // with a truth cube, rgb.png shares truth_rgb.png's scale
+            rgb: rgb_channels(&rec.cube, truth.map(Cube::max)),
             strip_png: strip.png()?,
             spectra_svg: spectra_plot(&rec.cube, truth)?,
             summary,

@@ -7,7 +7,9 @@
 //!   0.01, `w_k = 0.3·(0.01/0.3)^(k/(N − 1))` (the schedule of the
 //!   numpy/scikit-image reference the acceptance figures come from): strong
 //!   smoothing while the iterate is far from the data, light smoothing at the
-//!   end. Cubes are expected on a scale of about 1 (the synthetic cubes have
+//!   end. TwIST: from 0.1 to 0.001 and `ξ₁ = 10⁻³` (see [`twist`]; its
+//!   two-step update takes `β = 3.76` times the denoised point; with GAP's
+//!   schedule it ends about 2 dB lower on the chart, 23.06 against 25.18 dB). Cubes are expected on a scale of about 1 (the synthetic cubes have
 //!   a maximum of 1); the weights are in the cube's units.
 //! - The denoiser is band-by-band 2D TV, 5 passes of Chambolle's algorithm
 //!   ([`crate::tv`]) for a dispersion of 2 or more pixels per band and 10
@@ -84,8 +86,8 @@ pub struct Settings {
     pub accelerated: bool,
     /// ADMM only: the penalty `γ` of `(ΦᵀΦ + γI)⁻¹` (default 0.01).
     pub admm_gamma: f64,
-    /// TwIST only: the smallest eigenvalue `ξ₁` of the normalised `ΦᵀΦ`
-    /// (default 10⁻⁴, the authors' default; `ξ_m = 1`).
+    /// TwIST only: the eigenvalue `ξ₁` that sets the two-step parameters
+    /// `α`, `β` (see [`twist`]; `ξ_m = 1`), default 10⁻³.
     pub twist_lambda1: f64,
     /// Stopping tolerance on the relative change of the iterate (0: never).
     pub tolerance: f64,
@@ -101,15 +103,16 @@ pub struct Settings {
 impl Settings {
     /// The default settings of `method` (see the module doc).
     pub fn new(method: Method) -> Self {
+        let twist = method == Method::Twist;
         Settings {
             method,
             iterations: 100,
-            weight_start: 0.3,
-            weight_stop: 0.01,
+            weight_start: if twist { 0.1 } else { 0.3 },
+            weight_stop: if twist { 0.001 } else { 0.01 },
             tv_steps: None,
             accelerated: true,
             admm_gamma: 0.01,
-            twist_lambda1: 1e-4,
+            twist_lambda1: 1e-3,
             tolerance: 1e-6,
             trace: true,
             nonnegative: true,
@@ -165,7 +168,7 @@ impl Settings {
             return Err(Error::invalid(
                 "twist_lambda1",
                 self.twist_lambda1,
-                "must be in (0, 1) (default 1e-4)",
+                "must be in (0, 1) (default 1e-3)",
             ));
         }
         if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {

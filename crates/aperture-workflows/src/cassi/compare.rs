@@ -23,7 +23,7 @@
 //!   cube is `counts·bands/N`.
 //!
 //! Both scans are then denoised band by band with the same TV denoiser as
-//! the snapshot (5 Chambolle passes) at the weight `w = σ̂`, the noise
+//! the snapshot (5 Chambolle passes, its count for d ≥ 2) at the weight `w = σ̂`, the noise
 //! standard deviation the detector model predicts for the scan's mean level
 //! `m̄` (cube units): `σ̂ = √(m̄·e + σ_r²)/e`, `e` the electrons per unit
 //! radiance per read (`N/columns` or `N/bands`). The rule is fixed, not tuned

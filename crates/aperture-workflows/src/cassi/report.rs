@@ -9,11 +9,14 @@
 //!   reconstruct --truth` on a design whose `rows` and `columns` are that
 //!   side.
 //! - The snapshot: the design's masks (random masks are drawn at the report
-//!   size with the design's fill and seed; a mask file has the design's
-//!   size, so such designs are reported as not computed), its architecture,
-//!   dispersion, shots, optics and noise; then accelerated GAP-TV with the
-//!   library defaults (100 iterations, weights 0.3 → 0.01, 5 Chambolle
-//!   passes); PSNR / SSIM / SAM against the chart ([`super::reconstruct`]).
+//!   size with the design's fill and seed; a mask file, resolved against the
+//!   design file's folder, is read and its top-left corner of the report's
+//!   mask size used), its architecture, dispersion, shots, optics and noise;
+//!   then accelerated GAP-TV with the library defaults (100 iterations,
+//!   weights 0.3 → 0.01, the operator's default Chambolle passes); PSNR /
+//!   SSIM / SAM against the chart ([`super::reconstruct`]).
+//! - The previews: the chart and the reconstruction rendered to sRGB on one
+//!   scale, the chart's maximum, so they compare pixel for pixel.
 //! - Spectra at [`REPORT_PATCHES`]' centres (blue, green, red and white
 //!   patches), true and reconstructed.
 //! - The architect's verdict ([`super::compare::compare`]) over
@@ -24,12 +27,14 @@
 use super::compare::{compare, CompareResult, CompareSpec};
 use super::{operator, reconstruct, simulate, ReconstructSummary, SimulateSummary};
 use crate::error::{WorkflowError, WorkflowResult};
-use aperture_cassi::colour::render_srgb;
+use aperture_cassi::colour::{render_srgb, render_srgb_with_peak};
+use aperture_cassi::operator::CassiOperator;
 use aperture_cassi::recon::{Method, Settings};
 use aperture_cassi::synthetic::colorchecker_chart;
 use aperture_cassi::Cube;
 use aperture_io::cassi::CassiDesign;
-use ndarray::Array3;
+use aperture_io::cassi_files::read_design_masks;
+use ndarray::{s, Array2, Array3};
 use serde::Serialize;
 
 /// Largest side of the report's cube (pixels), for speed.
@@ -74,7 +79,8 @@ pub struct CassiReport {
     pub reconstruction: ReconstructSummary,
     /// sRGB preview of the chart, `(rows, columns, 3)` in `[0, 1]`.
     pub truth_rgb: Array3<f64>,
-    /// sRGB preview of the reconstruction.
+    /// sRGB preview of the reconstruction, on the chart's scale (normalised
+    /// by the chart's maximum, as `truth_rgb` is) so the two compare.
     pub reconstructed_rgb: Array3<f64>,
     /// Spectra at the patches of [`REPORT_PATCHES`].
     pub spectra: Vec<PixelSpectrum>,
@@ -91,6 +97,45 @@ fn at_report_size(d: &CassiDesign) -> CassiDesign {
     small
 }
 
+/// The design's mask file at the report's size `small`: each mask's top-left
+/// corner of the small design's mask shape (`None` for random masks).
+///
+/// # Errors
+/// An unreadable file, or a mask smaller than the report needs (named
+/// `cassi.mask.file`).
+fn report_masks(
+    design: &CassiDesign,
+    small: &CassiDesign,
+    bands: usize,
+) -> WorkflowResult<Option<Vec<Array2<f64>>>> {
+    let Some(masks) = read_design_masks(design)
+        .map_err(|e| WorkflowError::invalid("cassi.mask.file", "", e.to_string()))?
+    else {
+        return Ok(None);
+    };
+    let (mr, mc) = CassiOperator::mask_shape(
+        small.architecture,
+        small.rows,
+        small.cols,
+        bands,
+        small.dispersion_px,
+    );
+    masks
+        .into_iter()
+        .map(|m| {
+            if m.nrows() < mr || m.ncols() < mc {
+                return Err(WorkflowError::invalid(
+                    "cassi.mask.file",
+                    format!("a {}×{} mask", m.nrows(), m.ncols()),
+                    format!("the report needs at least {mr}×{mc} (its top-left corner is used)"),
+                ));
+            }
+            Ok(m.slice(s![..mr, ..mc]).to_owned())
+        })
+        .collect::<WorkflowResult<Vec<_>>>()
+        .map(Some)
+}
+
 /// The centre pixel of chart cell `(a, b)` of a `rows × cols` chart.
 fn cell_centre(rows: usize, cols: usize, a: usize, b: usize) -> (usize, usize) {
     let r = ((2 * a + 1) * rows) / 8;
@@ -102,21 +147,15 @@ fn cell_centre(rows: usize, cols: usize, a: usize, b: usize) -> (usize, usize) {
 /// report's size (see the module doc).
 ///
 /// # Errors
-/// A design with a mask file ([`WorkflowError::InvalidSpec`] naming
-/// `cassi.mask.file`), or any error of the simulation, reconstruction or
-/// comparison.
+/// A mask file that cannot be read or is too small
+/// ([`WorkflowError::InvalidSpec`] naming `cassi.mask.file`), or any error of
+/// the simulation, reconstruction or comparison.
 pub fn run(design: &CassiDesign) -> WorkflowResult<CassiReport> {
     let d = at_report_size(design);
     let chart = colorchecker_chart(d.rows, d.cols, &d.bands_nm)?;
     let (rows, cols, bands) = chart.dim();
-    let sim = simulate(&d, &chart, None).map_err(|e| match &d.mask {
-        aperture_io::cassi::MaskSpec::File(p) => WorkflowError::invalid(
-            "cassi.mask.file",
-            p.display(),
-            "the report draws the chart at its own size and needs a random mask (kind = \"random\")",
-        ),
-        _ => e,
-    })?;
+    let user = report_masks(design, &d, bands)?;
+    let sim = simulate(&d, &chart, user.as_deref())?;
     let op = operator(&d, rows, cols, bands, sim.masks.clone())?;
     let settings = Settings::new(Method::GapTv);
     let rec = reconstruct(
@@ -153,7 +192,7 @@ pub fn run(design: &CassiDesign) -> WorkflowResult<CassiReport> {
         design: design.clone(),
         simulation: sim.summary,
         truth_rgb: render_srgb(&chart),
-        reconstructed_rgb: render_srgb(&rec.cube),
+        reconstructed_rgb: render_srgb_with_peak(&rec.cube, chart.max()),
         reconstruction: rec.summary,
         spectra,
         regime,
