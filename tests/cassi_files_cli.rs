@@ -315,7 +315,10 @@ fn a_mat_truth_is_read_with_mat_var_in_reconstruct() {
         s,
         "--json",
     ]);
-    let recon = |truth: &str, extra: &[&str], out: &str| {
+    // The fixture is 4 × 5, below SSIM's 7 × 7 window, so scoring refuses it:
+    // the .mat variable read through --mat-var reaches that same check as
+    // truth.npy (the same cube written by simulate), with the same message.
+    let recon_err = |truth: &str, extra: &[&str], out: &Path| {
         let mut args = vec![
             "cassi",
             "reconstruct",
@@ -325,29 +328,19 @@ fn a_mat_truth_is_read_with_mat_var_in_reconstruct() {
             "--truth",
             truth,
             "--out",
-            out,
-            "--json",
+            out.to_str().unwrap(),
         ];
         args.extend_from_slice(extra);
-        ok(&args)
+        let o = aperture(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(!out.exists(), "nothing may be written");
+        String::from_utf8_lossy(&o.stderr).into_owned()
     };
-    // the same cube as truth.npy (written by simulate) and as the .mat variable
     let npy = sim.join("truth.npy");
-    let a = recon(
-        npy.to_str().unwrap(),
-        &[],
-        dir.path().join("r1").to_str().unwrap(),
-    );
-    let b = recon(
-        &two,
-        &["--mat-var", "img32"],
-        dir.path().join("r2").to_str().unwrap(),
-    );
-    assert!(a["psnr_db"].as_f64().unwrap().is_finite());
-    for key in ["psnr_db", "ssim", "sam_deg", "psnr_per_band_db"] {
-        assert!(!a[key].is_null(), "{key}");
-        assert_eq!(a[key], b[key], "{key}");
-    }
+    let a = recon_err(npy.to_str().unwrap(), &[], &dir.path().join("r1"));
+    let b = recon_err(&two, &["--mat-var", "img32"], &dir.path().join("r2"));
+    assert!(a.contains("SSIM needs bands of at least 7×7"), "{a}");
+    assert_eq!(a, b);
     // two 3-D variables and no --mat-var: exit 2 naming the flag, nothing written
     let bad = dir.path().join("bad");
     fails_naming(
