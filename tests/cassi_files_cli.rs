@@ -287,3 +287,73 @@ fn an_acquisition_whose_mask_is_too_narrow_exits_2_naming_mask_npy() {
         "mask.npy",
     );
 }
+
+#[test]
+fn a_mat_truth_is_read_with_mat_var_in_reconstruct() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().join("d3.toml");
+    std::fs::write(
+        &d,
+        "[cassi]\nbands_nm = { start = 450, stop = 650, count = 3 }\n",
+    )
+    .unwrap();
+    let d = d.to_str().unwrap();
+    let sim = dir.path().join("sim");
+    let s = sim.to_str().unwrap();
+    let two = mat_fixture("cube_two.mat");
+    ok(&[
+        "cassi",
+        "simulate",
+        d,
+        "--cube",
+        &two,
+        "--mat-var",
+        "img32",
+        "--bands-nm",
+        "450:650:3",
+        "--out",
+        s,
+        "--json",
+    ]);
+    // The fixture is 4 × 5, below SSIM's 7 × 7 window, so scoring refuses it:
+    // the .mat variable read through --mat-var reaches that same check as
+    // truth.npy (the same cube written by simulate), with the same message.
+    let recon_err = |truth: &str, extra: &[&str], out: &Path| {
+        let mut args = vec![
+            "cassi",
+            "reconstruct",
+            s,
+            "--iterations",
+            "5",
+            "--truth",
+            truth,
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = aperture(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(!out.exists(), "nothing may be written");
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let npy = sim.join("truth.npy");
+    let a = recon_err(npy.to_str().unwrap(), &[], &dir.path().join("r1"));
+    let b = recon_err(&two, &["--mat-var", "img32"], &dir.path().join("r2"));
+    assert!(a.contains("SSIM needs bands of at least 7×7"), "{a}");
+    assert_eq!(a, b);
+    // two 3-D variables and no --mat-var: exit 2 naming the flag, nothing written
+    let bad = dir.path().join("bad");
+    fails_naming(
+        &[
+            "cassi",
+            "reconstruct",
+            s,
+            "--truth",
+            &two,
+            "--out",
+            bad.to_str().unwrap(),
+        ],
+        &bad,
+        "--mat-var",
+    );
+}
