@@ -271,6 +271,36 @@ def verdict(r):
 
 
 # ---------------------------------------------------------------- report
+def f32_targets(ours, peers):
+    """The issue-16 performance targets of the wave core as one table of ratios."""
+    def fastest(wl, pick):
+        rows = [(lib, s) for lib, (s, _) in peers.get(wl, {}).items()
+                if math.isfinite(s) and pick(lib)]
+        return min(rows, key=lambda r: r[1]) if rows else (None, None)
+    w1_32 = ours.get("w1_psf512_f32", (None,))[0]
+    w2 = ours.get("w2_through_focus_41x256", (None,))[0]
+    w2_32 = ours.get("w2_through_focus_41x256_f32", (None,))[0]
+    floor = ours.get("w2_fft_floor", (None,))[0]
+    prysm = fastest("through_focus_41x256", lambda lib: lib.startswith("prysm") and not caveat(lib, "through_focus_41x256"))
+    f64_peer = fastest("through_focus_41x256", lambda lib: not caveat(lib, "through_focus_41x256"))
+    c64 = fastest("psf512", lambda lib: "-c64" in lib)
+    rows = [
+        ("W2 f64 / `w2_fft_floor` (ours / floor)", "—", ratio(w2, floor), "≤ 1.5×", lambda r: r <= 1.5),
+        ("W2 f64 vs prysm", prysm[0], ratio(prysm[1], w2), "≥ 5×", lambda r: r >= 5),
+        ("W2 f32 vs prysm", prysm[0], ratio(prysm[1], w2_32), "≥ 8×", lambda r: r >= 8),
+        ("W2 f32 vs fastest f64 peer", f64_peer[0], ratio(f64_peer[1], w2_32), "≥ 4×", lambda r: r >= 4),
+        ("W1 f32 vs fastest complex64 row", c64[0], ratio(c64[1], w1_32), "≥ 2×", lambda r: r >= 2),
+    ]
+    out = ["## Wave-core targets (issue 16)", "",
+           "| target | against | ratio (peer / ours) | goal | met |",
+           "|---|---|---:|---|---|"]
+    for name, lib, r, goal, ok in rows:
+        met = "—" if r is None else ("yes" if ok(r) else "**no**")
+        out.append(f"| {name} | {lib or '—'} | {fmt_ratio(r)} | {goal} | {met} |")
+    out.append("")
+    return out
+
+
 def workload_sections(workloads, ours, peers, since, extra_rows):
     """One Markdown section per workload, plus the rows of the summary table.
 
@@ -389,7 +419,11 @@ def build(ours, peers, peer_meta, since, args, ours_restore=None, ours_superres=
     sections, summary = [], []
     if have_optics:
         s, m = workload_sections(WORKLOADS, ours, peers, since, {
-            "w1_psf512": [("w1_psf512_general", "general complex-pupil path (ratio to our fast path)")]})
+            "w1_psf512": [("w1_psf512_general", "general complex-pupil path (ratio to our fast path)"),
+                          ("w1_psf512_f32", "single-precision FFTs, f64 sums and output (ratio to our f64 row)")],
+            "w2_through_focus_41x256": [
+                ("w2_through_focus_41x256_f32",
+                 "single-precision FFTs, f64 sums and output (ratio to our f64 row)")]})
         sections += s
         summary += m
     if have_restore:
@@ -492,7 +526,7 @@ def build(ours, peers, peer_meta, since, args, ours_restore=None, ours_superres=
         out.append("")
         out.append(f"| stack | median | / `w2_fft_floor` | / ({FFTS_PER_STACK} × `w4_fft2_512`) |")
         out.append("|---|---:|---:|---:|")
-        for fn in ("w2_through_focus_41x256", "w3_cubic_mtf_41x256"):
+        for fn in ("w2_through_focus_41x256", "w2_through_focus_41x256_f32", "w3_cubic_mtf_41x256"):
             v = ours.get(fn, (None,))[0]
             out.append(f"| `{fn}` | {fmt_time(v)} | {fmt_ratio(ratio(v, floor))} | "
                        f"{fmt_ratio(ratio(v, f512 * FFTS_PER_STACK if f512 else None))} |")
@@ -501,10 +535,14 @@ def build(ours, peers, peer_meta, since, args, ours_restore=None, ours_superres=
                    "evaluation, the phase-sampling check, |·|², transposes (the floor has none) and MTF scaling.")
         out.append("")
 
+    if have_optics:
+        out.extend(f32_targets(ours, peers))
+
     for sec in sections:
         out.extend(sec)
 
-    known = {w[1] for w in WORKLOADS} | {"w1_psf512_general", "w2_fft_floor"}
+    known = {w[1] for w in WORKLOADS} | {"w1_psf512_general", "w2_fft_floor",
+                                         "w1_psf512_f32", "w2_through_focus_41x256_f32"}
     known_r = {w[1] for w in RESTORE_WORKLOADS} | {e[0] for v in RESTORE_EXTRA.values() for e in v}
     extra = sorted([f"{args.group}/{f}" for f in set(ours) - known]
                    + [f"{args.restore_group}/{f}" for f in set(ours_restore) - known_r])

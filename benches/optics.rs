@@ -3,6 +3,7 @@
 //! Setup (plans, grids) is not timed; pupil evaluation, propagation,
 //! normalisation (and MTF for W2/W3) are.
 
+use aperture::fft::Precision;
 use aperture::propagation::fft2::{fft_rows, transpose_into};
 use aperture::propagation::FocusPlan;
 use aperture::psf::PsfEngine;
@@ -19,14 +20,29 @@ use std::time::Duration;
 const LAMBDA: f64 = 550e-9;
 const FNUM: f64 = 10.0;
 
-/// W1: clear circular pupil, 512 across, Q = 2, unit-sum PSF (real-input path).
+/// W1: clear circular pupil, 512 across, Q = 2, unit-sum PSF (real-input
+/// path); `_f32` runs the same with single-precision FFTs.
 fn w1(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) {
     let n = 512;
+    let pupil = Pupil::circle();
+    let plan32 = FocusPlan::with_precision(n, padded_size(n, 2.0), Precision::F32).unwrap();
+    let mut work32 = plan32.workspace();
+    let mut out32 = vec![0.0; plan32.m() * plan32.m()];
+    g.bench_function("w1_psf512_f32", |b| {
+        b.iter(|| {
+            let sampled = pupil.sample(n, 0.01);
+            let engine = PsfEngine::with_plan(&sampled, plan32.clone(), 2.0, LAMBDA, FNUM);
+            black_box(
+                engine
+                    .psf_into(1.0, 0.0, &mut work32, &mut out32, true)
+                    .unwrap(),
+            );
+        })
+    });
     let plan = FocusPlan::new(n, padded_size(n, 2.0)).unwrap();
     let m = plan.m();
     let mut work = plan.workspace();
     let mut out = vec![0.0; m * m];
-    let pupil = Pupil::circle();
     g.bench_function("w1_psf512", |b| {
         b.iter(|| {
             let sampled = pupil.sample(n, 0.01);
@@ -61,9 +77,10 @@ fn stack(
     g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
     name: &str,
     pupil: Pupil,
+    precision: Precision,
 ) {
     let n = 256;
-    let plan = FocusPlan::new(n, padded_size(n, 2.0)).unwrap();
+    let plan = FocusPlan::with_precision(n, padded_size(n, 2.0), precision).unwrap();
     let m = plan.m();
     let w20 = linspace(-2.0, 2.0, 41);
     let mut psfs = vec![0.0; 41 * m * m];
@@ -132,7 +149,18 @@ fn optics(c: &mut Criterion) {
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(3));
     w1(&mut g);
-    stack(&mut g, "w2_through_focus_41x256", Pupil::circle());
+    stack(
+        &mut g,
+        "w2_through_focus_41x256",
+        Pupil::circle(),
+        Precision::F64,
+    );
+    stack(
+        &mut g,
+        "w2_through_focus_41x256_f32",
+        Pupil::circle(),
+        Precision::F32,
+    );
     stack(
         &mut g,
         "w3_cubic_mtf_41x256",
@@ -143,6 +171,7 @@ fn optics(c: &mut Criterion) {
                 beta_waves: 0.0,
             }],
         },
+        Precision::F64,
     );
     w2_floor(&mut g);
     w4(&mut g);

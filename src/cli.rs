@@ -143,6 +143,10 @@ pub struct PsfArgs {
     /// A lens design ([lens]): samples across its OPD map and the FFT pupil.
     #[arg(long, default_value_t = aperture_workflows::lens_imaging::DEFAULT_OPD_SAMPLES)]
     pub opd_samples: usize,
+    /// FFT precision of an imaging design, overriding its `[sampling] precision`
+    /// (f32: single-precision transforms, f64 inputs, sums and outputs).
+    #[arg(long, value_parser = ["f64", "f32"])]
+    pub precision: Option<String>,
 }
 
 /// `aperture through-focus`.
@@ -168,6 +172,10 @@ pub struct ThroughFocusArgs {
     /// A lens design ([lens]): samples across its OPD map and the FFT pupil.
     #[arg(long, default_value_t = aperture_workflows::lens_imaging::DEFAULT_OPD_SAMPLES)]
     pub opd_samples: usize,
+    /// FFT precision of an imaging design, overriding its `[sampling] precision`
+    /// (f32: single-precision transforms, f64 inputs, sums and outputs).
+    #[arg(long, value_parser = ["f64", "f32"])]
+    pub precision: Option<String>,
     /// A lens design with several wavelengths: only its primary wavelength
     /// (default: polychromatic, every wavelength with its own OPD, weighted).
     #[arg(long)]

@@ -13,7 +13,8 @@
 use crate::arrays::{out1, out2, vector, AnyArray};
 use crate::design::PyDesign;
 use crate::errors::{compute, invalid, Failure};
-use aperture::otf::mtf_of_psf;
+use aperture::fft::Precision;
+use aperture::otf::mtf_of_psf_in;
 use aperture::psf::system_psf;
 use aperture_workflows::dof::{dof as dof_workflow, DofSpec};
 use aperture_workflows::through_focus::{
@@ -119,18 +120,38 @@ fn finite_keyword(name: &str, v: f64) -> Result<(), Failure> {
     }
 }
 
+/// The FFT precision of the `precision` keyword: `None` keeps the design's
+/// `[sampling] precision`, else `"f64"` or `"f32"`.
+pub(crate) fn precision_keyword(
+    value: Option<&str>,
+    design: Precision,
+) -> Result<Precision, Failure> {
+    match value {
+        None => Ok(design),
+        Some(s) => Precision::parse(s).ok_or_else(|| {
+            invalid(
+                "precision",
+                format!("'{s}'"),
+                "use precision=\"f64\" (default) or precision=\"f32\"",
+            )
+        }),
+    }
+}
+
 fn compute_psf(
     d: &PyDesign,
     w20_waves: f64,
     max_memory_gb: f64,
-) -> Result<aperture::psf::Psf, Failure> {
+    precision: Option<&str>,
+) -> Result<(aperture::psf::Psf, Precision), Failure> {
     finite_keyword("w20_waves", w20_waves)?;
-    let sys = &d.imaging("psf")?.system;
-    memory_check("the PSF", aperture::memory::psf_bytes(sys), max_memory_gb)?;
-    Ok(system_psf(sys, w20_waves)?)
+    let mut sys = d.imaging("psf")?.system.clone();
+    sys.sampling.precision = precision_keyword(precision, sys.sampling.precision)?;
+    memory_check("the PSF", aperture::memory::psf_bytes(&sys), max_memory_gb)?;
+    Ok((system_psf(&sys, w20_waves)?, sys.sampling.precision))
 }
 
-/// psf(design, w20_waves=0.0, max_memory_gb=8.0) -> Psf
+/// psf(design, w20_waves=0.0, max_memory_gb=8.0, precision=None) -> Psf
 ///
 /// The incoherent PSF of an imaging design, by FFT of the sampled pupil
 /// (Goodman, Introduction to Fourier Optics, §6.2) at the design's
@@ -143,6 +164,9 @@ fn compute_psf(
 ///     design: an aperture.Design (imaging).
 ///     w20_waves: extra defocus W20, waves at the pupil edge.
 ///     max_memory_gb: refuse (RuntimeError) above this memory estimate.
+///     precision: "f64" or "f32" FFTs (None: the design's [sampling]
+///         precision). f32 keeps the output float64 and its sums in f64,
+///         within 1e-6 of the f64 peak.
 ///
 /// Returns a Psf with .data (2D float64, unit sum), .sample_um, .strehl,
 /// .energy_in_grid, .wavelength_nm, .f_number, .warnings.
@@ -152,15 +176,18 @@ fn compute_psf(
 ///     >>> p.strehl, round(p.data.sum(), 12)
 ///     (1.0, 1.0)
 #[pyfunction]
-#[pyo3(signature = (design, w20_waves=0.0, max_memory_gb=8.0))]
+#[pyo3(signature = (design, w20_waves=0.0, max_memory_gb=8.0, precision=None))]
 pub fn psf(
     py: Python<'_>,
     design: PyRef<'_, PyDesign>,
     w20_waves: f64,
     max_memory_gb: f64,
+    precision: Option<String>,
 ) -> PyResult<Psf> {
     let d = design.clone();
-    let p = compute(py, move || compute_psf(&d, w20_waves, max_memory_gb))?;
+    let (p, _) = compute(py, move || {
+        compute_psf(&d, w20_waves, max_memory_gb, precision.as_deref())
+    })?;
     Ok(psf_object(py, p, w20_waves))
 }
 
@@ -209,12 +236,13 @@ impl Mtf {
     }
 }
 
-/// mtf(design, w20_waves=0.0, max_memory_gb=8.0) -> Mtf
+/// mtf(design, w20_waves=0.0, max_memory_gb=8.0, precision=None) -> Mtf
 ///
 /// The optical MTF |OTF| of an imaging design, the modulus of the DFT of
 /// its PSF normalised to 1 at zero frequency (Goodman §6.3), with 1D cuts
 /// along x and y and the azimuthal average. Detector pixels are not
-/// included (the pixel MTF is |sinc(p·f)|, multiply it in).
+/// included (the pixel MTF is |sinc(p·f)|, multiply it in). `precision`
+/// as for `aperture.psf` (PSF and MTF transforms alike).
 ///
 /// Returns an Mtf with .freq_cyc_per_mm, .freq_norm, .x, .y, .radial
 /// (1D, from 0 to the grid's Nyquist), .data (2D), .cutoff_cyc_per_mm.
@@ -224,17 +252,18 @@ impl Mtf {
 ///     >>> m.cutoff_cyc_per_mm      # 1/(0.55 µm · 2)
 ///     909.09...
 #[pyfunction]
-#[pyo3(signature = (design, w20_waves=0.0, max_memory_gb=8.0))]
+#[pyo3(signature = (design, w20_waves=0.0, max_memory_gb=8.0, precision=None))]
 pub fn mtf(
     py: Python<'_>,
     design: PyRef<'_, PyDesign>,
     w20_waves: f64,
     max_memory_gb: f64,
+    precision: Option<String>,
 ) -> PyResult<Mtf> {
     let d = design.clone();
     let (m, s) = compute(py, move || {
-        let p = compute_psf(&d, w20_waves, max_memory_gb)?;
-        let m = mtf_of_psf(&p);
+        let (p, precision) = compute_psf(&d, w20_waves, max_memory_gb, precision.as_deref())?;
+        let m = mtf_of_psf_in(&p, precision);
         let s = m.slices();
         Ok((m, s))
     })?;
@@ -314,7 +343,7 @@ fn planes(w20: Option<Vec<f64>>, dz: Option<Vec<f64>>, d: &PyDesign) -> Result<V
     }
 }
 
-/// through_focus(design, w20_waves=None, dz_um=None, frequencies_cyc_per_mm=None, max_memory_gb=8.0) -> ThroughFocus
+/// through_focus(design, w20_waves=None, dz_um=None, frequencies_cyc_per_mm=None, max_memory_gb=8.0, precision=None) -> ThroughFocus
 ///
 /// The PSF stack of a monochromatic design over defocus, with the Strehl
 /// ratio and the MTF along x and y at chosen frequencies per plane (planes
@@ -327,6 +356,8 @@ fn planes(w20: Option<Vec<f64>>, dz: Option<Vec<f64>>, d: &PyDesign) -> Result<V
 ///     dz_um: or image-plane shifts, µm.
 ///     frequencies_cyc_per_mm: MTF frequencies (default: the design's
 ///         [analysis] frequencies, or 0.1, 0.25, 0.5 of the cutoff).
+///     precision: "f64" or "f32" FFTs (None: the design's [sampling]
+///         precision); the stack stays float64.
 ///
 /// Returns a ThroughFocus with .stack (planes, M, M), .strehl, .mtf
 /// (planes, frequencies, 2 for x/y), .w20_waves, .dz_um, .sample_um.
@@ -336,7 +367,8 @@ fn planes(w20: Option<Vec<f64>>, dz: Option<Vec<f64>>, d: &PyDesign) -> Result<V
 ///     >>> tf.w20_waves[tf.strehl.argmax()]
 ///     0.0
 #[pyfunction]
-#[pyo3(signature = (design, w20_waves=None, dz_um=None, frequencies_cyc_per_mm=None, max_memory_gb=8.0))]
+#[pyo3(signature = (design, w20_waves=None, dz_um=None, frequencies_cyc_per_mm=None, max_memory_gb=8.0, precision=None))]
+#[allow(clippy::too_many_arguments)]
 pub fn through_focus(
     py: Python<'_>,
     design: PyRef<'_, PyDesign>,
@@ -344,6 +376,7 @@ pub fn through_focus(
     dz_um: Option<AnyArray<'_>>,
     frequencies_cyc_per_mm: Option<AnyArray<'_>>,
     max_memory_gb: f64,
+    precision: Option<String>,
 ) -> PyResult<ThroughFocus> {
     let w20 = w20_waves.map(|a| vector("w20_waves", &a)).transpose()?;
     let dz = dz_um.map(|a| vector("dz_um", &a)).transpose()?;
@@ -354,6 +387,8 @@ pub fn through_focus(
     let r = compute(py, move || {
         let w20_waves = planes(w20, dz, &d)?;
         let mut design = d.imaging("through_focus")?.clone();
+        design.system.sampling.precision =
+            precision_keyword(precision.as_deref(), design.system.sampling.precision)?;
         if let Some(f) = freqs {
             if let Some(bad) = f.iter().find(|f| **f < 0.0) {
                 return Err(invalid(

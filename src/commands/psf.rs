@@ -11,13 +11,19 @@ use aperture_workflows::psf::{psf, PsfSpec};
 
 pub fn run(a: &PsfArgs, max_memory_gb: f64) -> Result<()> {
     let (name, r) = match aperture_io::lens::load_imaging_or_lens(&a.design)? {
-        ImagingOrLens::Imaging(design) => (
-            design.name.clone(),
-            psf(&PsfSpec {
-                design: *design,
-                max_memory_gb,
-            })?,
-        ),
+        ImagingOrLens::Imaging(mut design) => {
+            super::through_focus::apply_precision(&mut design.system, a.precision.as_deref())?;
+            (
+                design.name.clone(),
+                psf(&PsfSpec {
+                    design: *design,
+                    max_memory_gb,
+                })?,
+            )
+        }
+        ImagingOrLens::Lens(_) if a.precision.is_some() => {
+            super::through_focus::lens_precision_unsupported()?
+        }
         ImagingOrLens::Lens(lens) => (
             lens.name.clone(),
             lens_psf(

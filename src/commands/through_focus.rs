@@ -28,10 +28,31 @@ pub fn parse_range(flag: &str, s: &str) -> Result<Range> {
     Ok(Range { start, stop, count })
 }
 
+/// Sets the FFT precision of `system` from `--precision` (when given).
+pub fn apply_precision(system: &mut aperture::system::System, flag: Option<&str>) -> Result<()> {
+    if let Some(s) = flag {
+        system.sampling.precision = aperture::fft::Precision::parse(s).with_context(|| {
+            format!("invalid --precision {s}: use --precision f64 (default) or --precision f32")
+        })?;
+    }
+    Ok(())
+}
+
+/// The error of `--precision` with a lens design (its traced path runs in f64).
+pub fn lens_precision_unsupported<T>() -> Result<T> {
+    bail!(
+        "--precision is for imaging designs ([optics] + [pupil]); a lens design ([lens]) runs in f64: drop --precision"
+    )
+}
+
 pub fn run(a: &ThroughFocusArgs, max_memory_gb: f64) -> Result<()> {
     let pupil = super::lens::lens_pupil(a.field_deg, a.opd_samples);
     let (design, lens) = match aperture_io::lens::load_imaging_or_lens(&a.design)? {
-        ImagingOrLens::Imaging(design) => (*design, None),
+        ImagingOrLens::Imaging(mut design) => {
+            apply_precision(&mut design.system, a.precision.as_deref())?;
+            (*design, None)
+        }
+        ImagingOrLens::Lens(_) if a.precision.is_some() => lens_precision_unsupported()?,
         ImagingOrLens::Lens(lens) => (
             aperture_workflows::lens_imaging::imaging_design(&lens, &pupil)?,
             Some(lens),

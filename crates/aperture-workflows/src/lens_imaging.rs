@@ -118,6 +118,7 @@ fn system_of(fo: &FirstOrder, wavelength_nm: f64, map: &OpdMap, padding: f64) ->
         sampling: Sampling {
             pupil_samples: map.n,
             padding,
+            precision: Default::default(),
         },
         detector: None,
     }

@@ -9,7 +9,7 @@ use crate::table::{header, sig, CsvRow};
 use crate::WorkflowResult;
 use aperture::analytic::J1_FIRST_ZERO;
 use aperture::memory;
-use aperture::otf::{interpolate, mtf_of_psf, Mtf};
+use aperture::otf::{interpolate, mtf_of_psf_in, Mtf};
 use aperture::psf::{system_psf, Psf};
 use aperture_io::design::Design;
 use serde::Serialize;
@@ -174,7 +174,7 @@ pub fn psf(spec: &PsfSpec) -> WorkflowResult<PsfResult> {
 /// PSF was made.
 pub fn psf_result(design: &Design, psf: Psf) -> PsfResult {
     let sys = &design.system;
-    let mtf = mtf_of_psf(&psf);
+    let mtf = mtf_of_psf_in(&psf, sys.sampling.precision);
     let sl = mtf.slices();
     let lam_n = sys.spectrum.reference_m * sys.f_number;
     let mtf_at = design

@@ -7,6 +7,7 @@
 //! Arrays are centred, DC at `[M/2, M/2]`.
 
 use crate::fft::complex2::{fft_rows, transpose_into};
+use crate::fft::Precision;
 use crate::grid::{Grid, Plane};
 use crate::propagation::FocusPlan;
 use crate::psf::Psf;
@@ -39,16 +40,22 @@ pub struct MtfSlices {
     pub radial: Vec<f64>,
 }
 
-/// MTF of a PSF (square grid), using a real-input FFT.
+/// MTF of a PSF (square grid), using a real-input FFT in `f64`.
 pub fn mtf_of_psf(psf: &Psf) -> Mtf {
+    mtf_of_psf_in(psf, Precision::F64)
+}
+
+/// As [`mtf_of_psf`], the FFT in `precision` (input, output and the DC
+/// normalisation stay `f64`).
+pub fn mtf_of_psf_in(psf: &Psf, precision: Precision) -> Mtf {
     let m = psf.grid.cols;
     let mut out = vec![0.0; m * m];
-    if let Ok(plan) = FocusPlan::new(m, m) {
+    if let Ok(plan) = FocusPlan::with_precision(m, m, precision) {
         let mut work = plan.workspace();
         let img = psf.data.as_standard_layout();
-        plan.abs_spectrum_real(img.as_slice().unwrap_or(&[]), &mut work, &mut out, true);
+        // |FFT| divided by its DC in one pass (as normalise_dc after it, to the bit)
+        plan.mtf_real(img.as_slice().unwrap_or(&[]), &mut work, &mut out, true);
     }
-    normalise_dc(&mut out, m);
     Mtf {
         data: Array2::from_shape_vec((m, m), out).unwrap_or_else(|_| Array2::zeros((m, m))),
         grid: frequency_grid(&psf.grid),

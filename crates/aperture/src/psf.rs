@@ -13,6 +13,7 @@
 //! less the edge-diffraction tail of [`crate::pupil::sampling::diffraction_tail_fraction`].
 
 use crate::error::Result;
+use crate::fft::Precision;
 use crate::grid::{Grid, Plane};
 use crate::propagation::mft::Mft;
 use crate::propagation::{FocusPlan, FocusWork};
@@ -88,8 +89,23 @@ impl<'a> PsfEngine<'a> {
     /// # Errors
     /// As [`FocusPlan::new`].
     pub fn new(pupil: &'a SampledPupil, q: f64, wavelength_m: f64, f_number: f64) -> Result<Self> {
+        Self::new_in(pupil, q, wavelength_m, f_number, Precision::F64)
+    }
+
+    /// As [`PsfEngine::new`], with the FFTs in `precision` (the pupil field,
+    /// the Strehl ratio and the output stay `f64`).
+    ///
+    /// # Errors
+    /// As [`FocusPlan::new`].
+    pub fn new_in(
+        pupil: &'a SampledPupil,
+        q: f64,
+        wavelength_m: f64,
+        f_number: f64,
+        precision: Precision,
+    ) -> Result<Self> {
         let n = pupil.n();
-        let plan = FocusPlan::new(n, padded_size(n, q))?;
+        let plan = FocusPlan::with_precision(n, padded_size(n, q), precision)?;
         Ok(Self::with_plan(pupil, plan, q, wavelength_m, f_number))
     }
 
@@ -327,11 +343,12 @@ pub fn system_psf(system: &System, w20: f64) -> Result<Psf> {
         .pupil
         .sample(system.sampling.pupil_samples, system.diameter_m());
     if s.is_mono() {
-        let engine = PsfEngine::new(
+        let engine = PsfEngine::new_in(
             &pupil,
             system.sampling.padding,
             s.wavelengths_m[0],
             system.f_number,
+            system.sampling.precision,
         )?;
         let mut psf = engine.psf(w20)?;
         psf.reference_wavelength_m = s.reference_m;

@@ -92,6 +92,9 @@ pub struct Sampling {
     pub pupil_samples: usize,
     /// Zero-padding factor Q ≥ 1 (image sample = λN/Q).
     pub padding: f64,
+    /// Precision of the FFTs of the PSF, MTF and through focus
+    /// (see [`crate::fft::Precision`]; polychromatic MFT sums stay `f64`).
+    pub precision: crate::fft::Precision,
 }
 
 /// A complete imaging system, validated.
@@ -129,6 +132,7 @@ impl System {
             sampling: Sampling {
                 pupil_samples,
                 padding,
+                precision: crate::fft::Precision::F64,
             },
             detector: None,
         }

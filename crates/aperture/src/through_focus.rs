@@ -3,10 +3,11 @@
 //! Focus is given as W20 in waves at the reference wavelength, or as an
 //! image-plane shift Δz with `W20 = Δz/(8N²)` ([`crate::dof::w20_from_image_shift_m`]
 //! states the sign). Planes run in parallel, one FFT workspace per thread.
+//! The FFTs run in `system.sampling.precision` (PSF and MTF alike).
 
 use crate::error::{Error, Result};
 use crate::grid::Grid;
-use crate::otf::{frequency_grid, interpolate, normalise_dc};
+use crate::otf::{frequency_grid, interpolate};
 use crate::propagation::FocusWork;
 use crate::psf::{sampling_warnings, PsfEngine};
 use crate::system::System;
@@ -52,10 +53,8 @@ pub fn plane_psf_mtf(
     parallel: bool,
 ) -> Result<(f64, f64)> {
     let r = engine.psf_into(1.0, w20, work, psf_out, parallel)?;
-    engine
-        .plan()
-        .abs_spectrum_real(psf_out, work, mtf_out, parallel);
-    normalise_dc(mtf_out, engine.plan().m());
+    // |FFT| and the division by its DC in one pass (bit-identical to normalise_dc after)
+    engine.plan().mtf_real(psf_out, work, mtf_out, parallel);
     Ok(r)
 }
 
@@ -95,7 +94,13 @@ pub fn through_focus(
     let pupil = system
         .pupil
         .sample(system.sampling.pupil_samples, system.diameter_m());
-    let engine = PsfEngine::new(&pupil, system.sampling.padding, lambda, system.f_number)?;
+    let engine = PsfEngine::new_in(
+        &pupil,
+        system.sampling.padding,
+        lambda,
+        system.f_number,
+        system.sampling.precision,
+    )?;
     let m = engine.plan().m();
     let planes = w20_waves.len();
     let mut stack = vec![0.0; planes * m * m];

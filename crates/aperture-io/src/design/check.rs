@@ -10,6 +10,7 @@ use super::{
 };
 use crate::error::Diagnostic;
 use aperture::detector::Detector;
+use aperture::fft::Precision;
 use aperture::pupil::{Aperture, SampledMap};
 use aperture::system::Spectrum;
 use std::path::Path;
@@ -289,11 +290,15 @@ impl Ctx<'_> {
         }
     }
 
-    /// `[sampling]`: samples across the pupil and the padding Q.
-    pub(super) fn sampling(&mut self, section: Option<&SamplingSection>) -> (usize, f64) {
+    /// `[sampling]`: samples across the pupil, the padding Q and the FFT precision.
+    pub(super) fn sampling(
+        &mut self,
+        section: Option<&SamplingSection>,
+    ) -> (usize, f64, Precision) {
         let (mut n, mut q) = (DEFAULT_PUPIL_SAMPLES, DEFAULT_PADDING);
+        let mut precision = Precision::F64;
         let Some(s) = section else {
-            return (n, q);
+            return (n, q, precision);
         };
         if let Some(ps) = &s.pupil_samples {
             let v = *ps.get_ref();
@@ -321,7 +326,20 @@ impl Ctx<'_> {
                 "1 <= padding (Q) <= 64; Q >= 2 Nyquist-samples the PSF",
             );
         }
-        (n, q)
+        if let Some(p) = &s.precision {
+            let v = p.get_ref();
+            match Precision::parse(v) {
+                Some(parsed) => precision = parsed,
+                None => self.invalid(
+                    "sampling.precision",
+                    p,
+                    format!(
+                        "precision = \"{v}\" is not a precision: use \"f64\" (default) or \"f32\""
+                    ),
+                ),
+            }
+        }
+        (n, q, precision)
     }
 
     /// `[detector]`: pixel pitch and fill factor.

@@ -117,6 +117,8 @@ pub struct SamplingSection {
     pub pupil_samples: Option<Spanned<i64>>,
     /// Zero-padding factor Q.
     pub padding: Option<Spanned<f64>>,
+    /// FFT precision of PSF, MTF and through focus: "f64" (default) or "f32".
+    pub precision: Option<Spanned<String>>,
 }
 
 /// `[detector]`.
@@ -278,7 +280,7 @@ fn validate_after(
             }
         }
     };
-    let (pupil_samples, padding) = c.sampling(raw.sampling.as_ref());
+    let (pupil_samples, padding, precision) = c.sampling(raw.sampling.as_ref());
     let detector = raw.detector.as_ref().map(|d| c.detector(d));
     let freqs = c.analysis(raw.analysis.as_ref(), &optics);
     let system = System {
@@ -289,6 +291,7 @@ fn validate_after(
         sampling: Sampling {
             pupil_samples,
             padding,
+            precision,
         },
         detector,
     };

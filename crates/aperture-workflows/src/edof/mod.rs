@@ -162,6 +162,7 @@ pub fn lens_camera_design(lens: &LensDesign) -> WorkflowResult<Design> {
         sampling: Sampling {
             pupil_samples: 256,
             padding: 2.0,
+            precision: Default::default(),
         },
         detector: None,
     };

@@ -4,8 +4,13 @@
 //! Convention: forward transform `X_k = Σ_j x_j·exp(−i2π jk/M)`, unnormalised.
 //! Real inputs are transformed two rows (or columns) per complex FFT and
 //! unpacked; the missing half of their spectrum follows from its symmetry.
+//!
+//! The transform buffers are `Complex<T>` for either [`Real`] precision;
+//! real inputs and outputs are `f64` and converted on the fly (one rounding
+//! to `T` on the way in, an exact widening on the way out).
 
-use num_complex::Complex64;
+use super::Real;
+use num_complex::{Complex, Complex64};
 use rayon::prelude::*;
 use rustfft::Fft;
 use std::sync::Arc;
@@ -29,17 +34,23 @@ fn for_each_chunk<T: Send>(
 }
 
 /// Runs `fft` in place over every row of length `len` in `buf`.
-pub fn fft_rows(buf: &mut [Complex64], len: usize, fft: &Arc<dyn Fft<f64>>, parallel: bool) {
+pub fn fft_rows<T: Real>(
+    buf: &mut [Complex<T>],
+    len: usize,
+    fft: &Arc<dyn Fft<T>>,
+    parallel: bool,
+) {
     let scratch_len = fft.get_inplace_scratch_len();
+    let zero = Complex::new(T::zero(), T::zero());
     if parallel && buf.len() > len {
         let rows = buf.len() / len;
         let per_chunk = rows.div_ceil(rayon::current_num_threads() * 4).max(1);
         buf.par_chunks_mut(len * per_chunk).for_each_init(
-            || vec![Complex64::default(); scratch_len],
+            || vec![zero; scratch_len],
             |scratch, chunk| fft.process_with_scratch(chunk, scratch),
         );
     } else {
-        let mut scratch = vec![Complex64::default(); scratch_len];
+        let mut scratch = vec![zero; scratch_len];
         fft.process_with_scratch(buf, &mut scratch);
     }
 }
@@ -47,22 +58,22 @@ pub fn fft_rows(buf: &mut [Complex64], len: usize, fft: &Arc<dyn Fft<f64>>, para
 /// Transposes `src` (`rows × cols`) into `dst` (`cols × dst_cols`), placing
 /// source row `r` at destination column `r + offset`; destination columns
 /// outside `[offset, offset + rows)` are zeroed.
-pub fn transpose_into(
-    src: &[Complex64],
+pub fn transpose_into<C: Copy + Default + Send + Sync>(
+    src: &[C],
     rows: usize,
     cols: usize,
-    dst: &mut [Complex64],
+    dst: &mut [C],
     dst_cols: usize,
     offset: usize,
     parallel: bool,
 ) {
-    let body = |(block, chunk): (usize, &mut [Complex64])| {
+    let body = |(block, chunk): (usize, &mut [C])| {
         let c0 = block * TILE;
         let nc = chunk.len() / dst_cols;
         for dc in 0..nc {
             let row = &mut chunk[dc * dst_cols..(dc + 1) * dst_cols];
-            row[..offset].fill(Complex64::default());
-            row[offset + rows..].fill(Complex64::default());
+            row[..offset].fill(C::default());
+            row[offset + rows..].fill(C::default());
         }
         for r0 in (0..rows).step_by(TILE) {
             let r1 = (r0 + TILE).min(rows);
@@ -79,14 +90,14 @@ pub fn transpose_into(
 }
 
 /// Writes `f(spec)` element-wise into `out` (same row-major layout), in parallel rows.
-pub fn map_rows(
-    spec: &[Complex64],
+pub fn map_rows<C: Copy + Sync>(
+    spec: &[C],
     out: &mut [f64],
     m: usize,
-    f: impl Fn(Complex64) -> f64 + Sync,
+    f: impl Fn(C) -> f64 + Sync,
     parallel: bool,
 ) {
-    let body = |(o, s): (&mut [f64], &[Complex64])| {
+    let body = |(o, s): (&mut [f64], &[C])| {
         for (v, c) in o.iter_mut().zip(s) {
             *v = f(*c);
         }
@@ -117,12 +128,12 @@ pub fn mirror_lower_rows(out: &mut [f64], h: usize, m: usize) {
 /// Transposes `f(spec)` with `spec` of `h` rows × `m` columns (`[kx][ky]`,
 /// `kx < h`) into `out` (`m×m`, `[ky][kx]`); with `h < m` the columns `h..m`
 /// come from the point symmetry `out[y][x] = out[(m−y) mod m][m−x]`.
-pub fn transpose_map_mirror(
-    spec: &[Complex64],
+pub fn transpose_map_mirror<C: Copy + Sync>(
+    spec: &[C],
     h: usize,
     m: usize,
     out: &mut [f64],
-    f: impl Fn(Complex64) -> f64 + Sync,
+    f: impl Fn(C) -> f64 + Sync,
     parallel: bool,
 ) {
     let body = |(block, chunk): (usize, &mut [f64])| {
@@ -152,24 +163,23 @@ pub fn transpose_map_mirror(
 
 /// Writes the transpose of the `n×n` array `src`, modulated by `(−1)^(i+j)`,
 /// into the `n` rows of `dst` (each `m` long) at offset `o`, zeroing the rest:
-/// `dst[j][o + i] = (−1)^(i+j)·src[i][j]`. Tiled, rows in parallel.
-pub fn fill_transposed_modulated<T>(
-    src: &[T],
+/// `dst[j][o + i] = (−1)^(i+j)·src[i][j]`, rounded to `T`. Tiled, rows in parallel.
+pub fn fill_transposed_modulated<T: Real>(
+    src: &[Complex64],
     n: usize,
-    dst: &mut [T],
+    dst: &mut [Complex<T>],
     m: usize,
     o: usize,
     parallel: bool,
-) where
-    T: Copy + Default + std::ops::Mul<f64, Output = T> + Send + Sync,
-{
-    let body = |(block, chunk): (usize, &mut [T])| {
+) {
+    let zero = Complex::new(T::zero(), T::zero());
+    let body = |(block, chunk): (usize, &mut [Complex<T>])| {
         let j0 = block * TILE;
         let nj = chunk.len() / m;
         for dj in 0..nj {
             let row = &mut chunk[dj * m..(dj + 1) * m];
-            row[..o].fill(T::default());
-            row[o + n..].fill(T::default());
+            row[..o].fill(zero);
+            row[o + n..].fill(zero);
         }
         // square tiles: the source tile stays in L1 while each destination row is written contiguously
         for i0 in (0..n).step_by(TILE) {
@@ -179,7 +189,8 @@ pub fn fill_transposed_modulated<T>(
                 let row = &mut chunk[dj * m + o..dj * m + o + n];
                 let mut sign = if (i0 + j) & 1 == 0 { 1.0 } else { -1.0 };
                 for i in i0..i1 {
-                    row[i] = src[i * n + j] * sign;
+                    let c = src[i * n + j] * sign;
+                    row[i] = Complex::new(T::narrow(c.re), T::narrow(c.im));
                     sign = -sign;
                 }
             }
@@ -193,21 +204,22 @@ pub fn fill_transposed_modulated<T>(
 /// for `p < ⌈n/2⌉` rows of length `m` (zero outside `[o, o + n)`). One complex
 /// FFT of a packed row then yields the FFTs of both real columns
 /// (Press et al., *Numerical Recipes*, §12.3), see [`transpose_unpack_pairs`].
-pub fn fill_packed_pairs(
+pub fn fill_packed_pairs<T: Real>(
     src: &[f64],
     n: usize,
-    dst: &mut [Complex64],
+    dst: &mut [Complex<T>],
     m: usize,
     o: usize,
     parallel: bool,
 ) {
-    let body = |(block, chunk): (usize, &mut [Complex64])| {
+    let zero = Complex::new(T::zero(), T::zero());
+    let body = |(block, chunk): (usize, &mut [Complex<T>])| {
         let p0 = block * TILE;
         let np = chunk.len() / m;
         for dp in 0..np {
             let row = &mut chunk[dp * m..(dp + 1) * m];
-            row[..o].fill(Complex64::default());
-            row[o + n..].fill(Complex64::default());
+            row[..o].fill(zero);
+            row[o + n..].fill(zero);
         }
         for i0 in (0..n).step_by(TILE) {
             let i1 = (i0 + TILE).min(n);
@@ -218,7 +230,7 @@ pub fn fill_packed_pairs(
                 for (i, v) in row.iter_mut().enumerate().take(i1).skip(i0) {
                     let re = src[i * n + j];
                     let im = if j + 1 < n { -src[i * n + j + 1] } else { 0.0 };
-                    *v = Complex64::new(re * sign, im * sign);
+                    *v = Complex::new(T::narrow(re * sign), T::narrow(im * sign));
                     sign = -sign;
                 }
             }
@@ -230,23 +242,25 @@ pub fn fill_packed_pairs(
 /// Unpacks the FFTs `Z_p` of packed column pairs and transposes them into the
 /// `h` rows of `dst` (length `m`, zero outside `[o, o + n)`):
 /// `dst[k][o + 2p] = (Z_p(k) + Z̄_p(−k))/2`, `dst[k][o + 2p + 1] = (Z_p(k) − Z̄_p(−k))/(2i)`.
-pub fn transpose_unpack_pairs(
-    src: &[Complex64],
+pub fn transpose_unpack_pairs<T: Real>(
+    src: &[Complex<T>],
     n: usize,
-    dst: &mut [Complex64],
+    dst: &mut [Complex<T>],
     m: usize,
     o: usize,
     parallel: bool,
 ) {
     let np = n.div_ceil(2);
-    let minus_half_i = Complex64::new(0.0, -0.5);
-    let body = |(block, chunk): (usize, &mut [Complex64])| {
+    let half = T::narrow(0.5);
+    let minus_half_i = Complex::new(T::zero(), -half);
+    let zero = Complex::new(T::zero(), T::zero());
+    let body = |(block, chunk): (usize, &mut [Complex<T>])| {
         let k0 = block * TILE;
         let nk = chunk.len() / m;
         for dk in 0..nk {
             let row = &mut chunk[dk * m..(dk + 1) * m];
-            row[..o].fill(Complex64::default());
-            row[o + n..].fill(Complex64::default());
+            row[..o].fill(zero);
+            row[o + n..].fill(zero);
         }
         for p0 in (0..np).step_by(TILE) {
             let p1 = (p0 + TILE).min(np);
@@ -257,7 +271,7 @@ pub fn transpose_unpack_pairs(
                 for p in p0..p1 {
                     let z = src[p * m + k];
                     let zc = src[p * m + km].conj();
-                    row[2 * p] = (z + zc) * 0.5;
+                    row[2 * p] = (z + zc) * half;
                     if 2 * p + 1 < n {
                         row[2 * p + 1] = (z - zc) * minus_half_i;
                     }
@@ -270,15 +284,15 @@ pub fn transpose_unpack_pairs(
 
 /// Packs the rows of a real `m×m` image two at a time, modulated by
 /// `(−1)^(x+y)`: `dst[p][x] = s(2p, x) + i·s(2p+1, x)` (see [`fill_packed_pairs`]).
-pub fn pack_row_pairs(src: &[f64], m: usize, dst: &mut [Complex64], parallel: bool) {
-    let body = |(p, row): (usize, &mut [Complex64])| {
+pub fn pack_row_pairs<T: Real>(src: &[f64], m: usize, dst: &mut [Complex<T>], parallel: bool) {
+    let body = |(p, row): (usize, &mut [Complex<T>])| {
         let (a, b) = (
             &src[2 * p * m..(2 * p + 1) * m],
             &src[(2 * p + 1) * m..(2 * p + 2) * m],
         );
         let mut sign = 1.0; // (2p + x) even at x = 0; row 2p+1 has the opposite sign
         for ((v, x), y) in row.iter_mut().zip(a).zip(b) {
-            *v = Complex64::new(x * sign, -y * sign);
+            *v = Complex::new(T::narrow(x * sign), T::narrow(-y * sign));
             sign = -sign;
         }
     };
