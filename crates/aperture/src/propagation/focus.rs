@@ -396,7 +396,8 @@ mod tests {
             crate::otf::normalise_dc(&mut a, m);
             plan.mtf_real(&img, &mut w, &mut b, true);
             assert_eq!(a, b, "{p}");
-            assert_eq!(b[(m / 2) * m + m / 2], 1.0);
+            // dc·(1/dc) is 1 up to one rounding, as before the fusion
+            assert!((b[(m / 2) * m + m / 2] - 1.0).abs() < 1e-15);
         }
     }
 
