@@ -100,3 +100,22 @@ def test_dof_matches_the_formulas():
         aperture.dof(f, -1, c)
     with pytest.raises(ValueError, match="focus_m"):
         aperture.dof(f, n, c, focus_m=0.01)
+
+
+def test_f32_precision_matches_f64_and_bad_values_are_named(clear_f2):
+    # issue 16 §2: the f32 FFT path is within 1e-6 of the f64 peak and keeps
+    # float64 outputs and f64 sums; the keyword overrides [sampling] precision
+    d = clear_f2.with_(sampling={"pupil_samples": 128})
+    p64 = aperture.psf(d, w20_waves=0.3)  # defocused: the general complex path
+    p32 = aperture.psf(d, w20_waves=0.3, precision="f32")
+    assert p32.data.dtype == np.float64
+    diff = np.abs(p32.data - p64.data).max() / p64.data.max()
+    assert 1e-12 < diff < 1e-6  # the f32 path was really taken
+    assert p32.strehl == pytest.approx(p64.strehl, abs=1e-5)
+    assert p32.data.sum() == pytest.approx(1.0, abs=1e-6)
+    tf = aperture.through_focus(d, w20_waves=[0.0, 0.3], precision="f32")
+    np.testing.assert_allclose(tf.stack[1], p32.data, atol=1e-15)
+    from_file = aperture.psf(d.with_(sampling={"precision": "f32"}), w20_waves=0.3)
+    np.testing.assert_array_equal(from_file.data, p32.data)
+    with pytest.raises(ValueError, match="precision"):
+        aperture.psf(d, precision="f16")
