@@ -301,6 +301,31 @@ def f32_targets(ours, peers):
     return out
 
 
+def python_overhead(ours, ours_restore, peers):
+    """Issue 16: our calls from Python (rows `aperture-python` of bench/peers_python.py)
+    against the same workload in the Rust bench; the goal is within 1.1×."""
+    rows = [("W1", "psf512", ours.get("w1_psf512", (None,))[0]),
+            ("W2", "through_focus_41x256", ours.get("w2_through_focus_41x256", (None,))[0]),
+            ("R1", "wiener_2048", ours_restore.get("wiener_2048", (None,))[0])]
+    out = ["## Python call overhead (issue 16)", "",
+           "| workload | Rust bench | from Python | Python / Rust | goal | met |",
+           "|---|---:|---:|---:|---|---|"]
+    shown = False
+    for key, wl, rust in rows:
+        py = peers.get(wl, {}).get("aperture-python", (None, ""))[0]
+        if rust is None and py is None:
+            continue
+        shown = True
+        r = ratio(py, rust)
+        met = "—" if r is None else ("yes" if r <= 1.1 else "**no**")
+        out.append(f"| {key} | {fmt_time(rust)} | {fmt_time(py)} | {fmt_ratio(r)} | ≤ 1.1× | {met} |")
+    out.append("")
+    out.append("From Python: the design checked, the arrays converted and returned as numpy "
+               "(bench/peers_python.py), medians of the same workloads as the Rust benches.")
+    out.append("")
+    return out if shown else []
+
+
 def workload_sections(workloads, ours, peers, since, extra_rows):
     """One Markdown section per workload, plus the rows of the summary table.
 
@@ -537,6 +562,9 @@ def build(ours, peers, peer_meta, since, args, ours_restore=None, ours_superres=
 
     if have_optics:
         out.extend(f32_targets(ours, peers))
+    if have_optics or have_restore:
+        out.extend(python_overhead(ours if have_optics else {},
+                                   ours_restore if have_restore else {}, peers))
 
     for sec in sections:
         out.extend(sec)

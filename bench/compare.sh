@@ -22,8 +22,9 @@
 #   --suite tomography runs the tomography suite (T1-T3: crates/aperture-tomography/benches/
 #                      tomography.rs vs bench/peers_tomography.py); not part of `all`
 #   --no-ours          skip cargo bench, reuse the criterion results already on disk
-#   (the optics suite also times W1/W2 through the Python package: bench/peers_python.py,
-#   after `pip install ./python` into the peers venv; rows `aperture-python`)
+#   (the optics and restore suites also time W1, W2 and R1 through the Python package:
+#   bench/peers_python.py, after `pip install ./python` into the peers venv; rows
+#   `aperture-python`, and the table "Python call overhead (issue 16)")
 #   --no-peers         skip the peer scripts, reuse bench-results/peers.csv, peers_restore.csv,
 #                      peers_registration.csv and peers_superres.csv
 #   -h, --help         this text
@@ -155,6 +156,19 @@ if [ "$run_ours" = 1 ]; then
   fi
 fi
 
+# Our own workloads called from Python (rows `aperture-python`): the current python/
+# built into the peers venv once, then bench/peers_python.py --only WORKLOADS >> FILE.
+python_installed=0
+python_rows() {
+  if [ "$python_installed" = 0 ]; then
+    echo "== aperture from Python: pip install ./python into $venv"
+    "$venv/bin/python" -m pip install -q "$repo/python" >&2 || echo "compare: pip install ./python failed" >&2
+    python_installed=1
+  fi
+  echo "== aperture from Python: bench/peers_python.py --only $1"
+  PYTHONWARNINGS=ignore "$venv/bin/python" "$repo/bench/peers_python.py" --only "$1" | tee -a "$2"
+}
+
 if [ "$run_peers" = 1 ]; then
   # stdout is the CSV (including FAILED rows the scripts do not write to their own files)
   if [ "$do_optics" = 1 ]; then
@@ -163,11 +177,7 @@ if [ "$run_peers" = 1 ]; then
       | tee "$results/peers.csv.tmp"
     mv "$results/peers.csv.tmp" "$results/peers.csv"
     if [[ ",$only_w," == *,W1,* || ",$only_w," == *,W2,* ]]; then
-      # our own W1/W2 called from Python: the current python/ built into the peers venv
-      echo "== aperture from Python: pip install ./python into $venv, bench/peers_python.py"
-      "$venv/bin/python" -m pip install -q "$repo/python" >&2 || echo "compare: pip install ./python failed" >&2
-      PYTHONWARNINGS=ignore "$venv/bin/python" "$repo/bench/peers_python.py" --only "$only_w" \
-        | tee -a "$results/peers.csv"
+      python_rows "$only_w" "$results/peers.csv"
     fi
   fi
   if [ "$do_restore" = 1 ]; then
@@ -175,6 +185,9 @@ if [ "$run_peers" = 1 ]; then
     BENCH_RESULTS=$results PYTHONWARNINGS=ignore "$venv/bin/python" "$repo/bench/peers_restore.py" \
       --only "$only_r" | tee "$results/peers_restore.csv.tmp"
     mv "$results/peers_restore.csv.tmp" "$results/peers_restore.csv"
+    if [[ ",$only_r," == *,R1,* ]]; then
+      python_rows R1 "$results/peers_restore.csv"
+    fi
   fi
   if [ "$do_superres" = 1 ] && [ "$run_s13" = 1 ]; then
     echo "== peers: $venv/bin/python bench/peers_registration.py --only $only_s"
