@@ -14,9 +14,19 @@
 //! of `(AᵀA + λLᵀL)·p`, and the final data residual.
 //!
 //! Also timed, `estimate_noise_16x256`: the noise estimate of the same 16
-//! frames (not a peer workload).
+//! frames (not a peer workload), and the stages of the reconstruction alone
+//! (issue 16 §1, the per-stage profile): `tombo_apply_1024` (one `A·x`, the
+//! 1024² scene to 16 frames), `tombo_adjoint_1024` (one `Aᵀ·y`) and
+//! `tombo_shift_add_1024` (the shift-and-add start image). One CG iteration
+//! costs one `A·x` and one `Aᵀ·y` plus the regulariser and vector updates,
+//! so `cg_1024 − 31·(apply + adjoint)` is what the solver adds around the
+//! operator. Registration has its own bench (`register16_256`,
+//! benches/registration.rs).
 
-use aperture::superres::{estimate_noise, simulate, Lambda, LeastSquares, TomboDesign};
+use aperture::superres::{
+    estimate_noise, shift_and_add, simulate, Combine, Lambda, LeastSquares, LinearOperator,
+    TomboDesign,
+};
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
 use std::hint::black_box;
 use std::time::Duration;
@@ -51,7 +61,40 @@ fn superres(c: &mut Criterion) {
     g.bench_function("estimate_noise_16x256", |b| {
         b.iter(|| black_box(estimate_noise(&capture.frames).expect("estimate")))
     });
+    stages(&mut g, &mut op, &capture);
     g.finish();
+}
+
+/// The operator's two products and the shift-and-add start, alone.
+fn stages(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    op: &mut aperture::superres::MultiFrameOperator,
+    capture: &aperture::superres::Capture,
+) {
+    let x = vec![0.5; op.domain_len()];
+    let mut y = vec![0.0; op.range_len()];
+    g.bench_function("tombo_apply_1024", |b| {
+        b.iter(|| {
+            op.apply(black_box(&x), &mut y);
+            black_box(y[0])
+        })
+    });
+    let y_frames = op.stack(&capture.frames).expect("stack");
+    let mut xt = vec![0.0; op.domain_len()];
+    g.bench_function("tombo_adjoint_1024", |b| {
+        b.iter(|| {
+            op.adjoint(black_box(&y_frames), &mut xt);
+            black_box(xt[0])
+        })
+    });
+    g.bench_function("tombo_shift_add_1024", |b| {
+        b.iter(|| {
+            black_box(
+                shift_and_add(&capture.frames, &capture.shifts, capture.scale, Combine::Mean)
+                    .expect("shift and add"),
+            )
+        })
+    });
 }
 
 criterion_group!(benches, superres);
