@@ -90,8 +90,13 @@ fn stages(
     g.bench_function("tombo_shift_add_1024", |b| {
         b.iter(|| {
             black_box(
-                shift_and_add(&capture.frames, &capture.shifts, capture.scale, Combine::Mean)
-                    .expect("shift and add"),
+                shift_and_add(
+                    &capture.frames,
+                    &capture.shifts,
+                    capture.scale,
+                    Combine::Mean,
+                )
+                .expect("shift and add"),
             )
         })
     });
