@@ -114,6 +114,9 @@ pub struct Candidate {
     /// The searched parameter's grid candidates with their banks (empty for
     /// fixed designs): the regime sweep re-optimises over them.
     pub alternatives: Vec<(f64, PsfBank)>,
+    /// The searched parameter's chosen value (`None` for fixed designs):
+    /// the alternative of the same value is this candidate's own bank.
+    pub searched_value: Option<f64>,
     /// With a traced lens: its wavefront at this design's f-number.
     pub lens_wavefront: Option<LensWavefront>,
 }
@@ -127,6 +130,7 @@ impl Candidate {
             parameters,
             pupil_samples: n,
             alternatives: Vec::new(),
+            searched_value: None,
             lens_wavefront: None,
         }
     }
@@ -139,6 +143,7 @@ impl Candidate {
             parameters,
             pupil_samples: sr.pupil_samples,
             alternatives: sr.alternatives,
+            searched_value: Some(sr.value),
             lens_wavefront: None,
         }
     }

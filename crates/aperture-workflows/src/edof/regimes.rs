@@ -6,8 +6,9 @@
 use super::candidates::Candidate;
 use super::frame::Frame;
 use crate::{Progress, WorkflowResult};
-use aperture::edof::study::{worst_case, PsfBank};
+use aperture::edof::study::PsfBank;
 use aperture::noise::NoiseModel;
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// One design in one noise regime (a row of `regimes.csv`).
@@ -28,55 +29,87 @@ pub struct RegimeRow {
 }
 
 /// Scores every candidate in every regime of the settings.
+///
+/// Every (design, regime, bank) score is independent (own noise model,
+/// seeds fixed by the list position), so they run in parallel and are then
+/// combined in the serial order: the nominal bank first, then the
+/// alternatives, each replacing the best only when strictly better. The
+/// alternative whose value is the design's own searched value is the
+/// design's bank (the search kept it from the grid), so its score is the
+/// nominal bank's, not computed twice.
 pub(super) fn sweep(
     frame: &Frame,
     candidates: &[Candidate],
     progress: &dyn Progress,
 ) -> WorkflowResult<Vec<RegimeRow>> {
     let st = &frame.settings;
-    let cells = st.regimes_full_well_e.len() * st.regimes_read_noise_e.len();
-    let per_cell: usize = candidates
-        .iter()
-        .map(|c| {
-            1 + if st.regimes_reoptimise {
-                c.alternatives.len()
-            } else {
-                0
-            }
-        })
-        .sum();
-    progress.stage("noise regimes", (cells * per_cell) as u64);
-    let mut rows = Vec::new();
+    let alternatives = |c: &'_ Candidate| -> usize {
+        if st.regimes_reoptimise {
+            c.alternatives.len()
+        } else {
+            0
+        }
+    };
+    let mut cells = Vec::new();
     for (i, c) in candidates.iter().enumerate() {
         for &fw in &st.regimes_full_well_e {
             for &rn in &st.regimes_read_noise_e {
-                let noise = NoiseModel::new(fw, rn, st.bits, st.seed)?;
-                let worst_of = |b: &PsfBank| -> WorkflowResult<f64> {
-                    let rows = b.score(&frame.scene, &noise, frame.prior)?;
-                    Ok(worst_case(&rows).map_or(f64::NAN, |w| w.0))
-                };
-                let mut w = worst_of(&c.bank)?;
-                let mut reoptimised = None;
-                progress.advance(1);
-                if st.regimes_reoptimise {
-                    for (v, b) in &c.alternatives {
-                        let wv = worst_of(b)?;
-                        if wv > w {
-                            w = wv;
-                            reoptimised = Some(*v);
-                        }
-                        progress.advance(1);
-                    }
-                }
-                rows.push(RegimeRow {
-                    design: i,
-                    full_well_e: fw,
-                    read_noise_e: rn,
-                    worst_psnr_db: w,
-                    reoptimised,
-                });
+                cells.push((i, c, fw, rn, NoiseModel::new(fw, rn, st.bits, st.seed)?));
             }
         }
     }
+    let per_cell: usize = candidates.iter().map(|c| 1 + alternatives(c)).sum();
+    let n_cells = st.regimes_full_well_e.len() * st.regimes_read_noise_e.len();
+    progress.stage("noise regimes", (n_cells * per_cell) as u64);
+    // (cell, bank): 0 the design's own bank, k ≥ 1 its alternative k − 1
+    let jobs: Vec<(usize, usize)> = cells
+        .iter()
+        .enumerate()
+        .flat_map(|(n, cell)| (0..=alternatives(cell.1)).map(move |k| (n, k)))
+        .collect();
+    let scores = jobs
+        .par_iter()
+        .map(|&(n, k)| -> WorkflowResult<Option<f64>> {
+            let (_, c, _, _, noise) = &cells[n];
+            let bank = match k {
+                0 => &c.bank,
+                _ if c.searched_value == Some(c.alternatives[k - 1].0) => {
+                    progress.advance(1);
+                    return Ok(None);
+                }
+                _ => &c.alternatives[k - 1].1,
+            };
+            let w = worst_of(frame, bank, noise)?;
+            progress.advance(1);
+            Ok(Some(w))
+        })
+        .collect::<WorkflowResult<Vec<_>>>()?;
+    let mut rows = Vec::with_capacity(cells.len());
+    let mut scores = scores.into_iter();
+    for (i, c, fw, rn, _) in &cells {
+        let nominal = scores.next().flatten().unwrap_or(f64::NAN);
+        let mut w = nominal;
+        let mut reoptimised = None;
+        for (v, _) in c.alternatives.iter().take(alternatives(c)) {
+            let wv = scores.next().flatten().unwrap_or(nominal);
+            if wv > w {
+                w = wv;
+                reoptimised = Some(*v);
+            }
+        }
+        rows.push(RegimeRow {
+            design: *i,
+            full_well_e: *fw,
+            read_noise_e: *rn,
+            worst_psnr_db: w,
+            reoptimised,
+        });
+    }
     Ok(rows)
+}
+
+/// Worst-case PSNR of a bank under `noise` (NaN without distances, as
+/// before; the bank always has some).
+fn worst_of(frame: &Frame, b: &PsfBank, noise: &NoiseModel) -> WorkflowResult<f64> {
+    Ok(b.worst_psnr(&frame.scene, noise, frame.prior)?)
 }

@@ -5,7 +5,7 @@ use super::frame::Frame;
 use super::kinds::CandidateKind;
 use crate::{WorkflowError, WorkflowResult};
 use aperture::edof::search::{evaluation_count, grid_then_golden, uniform_grid, SearchEdge};
-use aperture::edof::study::{fft_exact_f_number, worst_case, PsfBank};
+use aperture::edof::study::{fft_exact_f_number, PsfBank};
 use aperture::pupil::Pupil;
 use aperture::Error;
 use aperture_io::edof::EdofSettings;
@@ -93,8 +93,9 @@ fn bank_with(
 
 /// Worst-case PSNR of a bank at the nominal noise.
 fn worst_psnr(frame: &Frame, b: &PsfBank) -> WorkflowResult<f64> {
-    let rows = b.score(&frame.scene, &frame.camera.noise, frame.prior)?;
-    Ok(worst_case(&rows).map_or(f64::NEG_INFINITY, |w| w.0))
+    // the bank's distances are never empty, so this is the worst case of
+    // `score`'s rows, without their SSIM
+    Ok(b.worst_psnr(&frame.scene, &frame.camera.noise, frame.prior)?)
 }
 
 /// The result of a search.

@@ -167,33 +167,18 @@ impl PsfBank {
         noise: &NoiseModel,
         prior: StudyPrior,
     ) -> Result<Vec<ScoredDistance>> {
-        check_scene(scene)?;
-        noise.validate()?;
-        if scene.dim() != self.filter_psf.dim() {
-            return Err(Error::invalid(
-                "scene",
-                format!("{:?}", scene.dim()),
-                format!(
-                    "the PSF bank was computed for a {:?} scene",
-                    self.filter_psf.dim()
-                ),
-            ));
-        }
-        let part = self.scene_part(scene, noise, prior)?;
+        self.check_scored(scene, noise)?;
+        let (part, wiener) = self.prepared(scene, noise, prior)?;
         let light = self.light;
         // one filter for every distance, prepared once per scene; the
         // distances are independent (own seed, own images), so they run in
         // parallel and are collected in list order
-        let wiener = part.wiener.with_noise(NoiseLevel::Model(*noise))?;
         self.entries
             .par_iter()
             .zip(part.blurred.par_iter())
             .enumerate()
             .map(|(k, ((z, w20, _), blurred))| {
-                let draw = noise.with_seed(noise.seed.wrapping_add(k as u64));
-                let measured = draw.apply(blurred)?;
-                let (restored, _) = wiener.restore(&measured)?;
-                let restored = restored.mapv(|v| (v / light).clamp(0.0, 1.0));
+                let (measured, restored) = self.frame(k, blurred, &wiener, noise)?;
                 Ok(ScoredDistance {
                     row: QualityRow {
                         distance_m: *z,
@@ -208,6 +193,97 @@ impl PsfBank {
             .collect()
     }
 
+    /// The PSNR (dB) of [`PsfBank::score_images`] at every distance, in list
+    /// order, without the SSIM and the images: the same measurements,
+    /// restorations and PSNRs bit for bit (one code path,
+    /// [`PsfBank::frame`]), for the searches and the regime sweep, which
+    /// rank designs by the worst-case PSNR alone.
+    ///
+    /// # Errors
+    /// As [`PsfBank::score_images`].
+    pub fn psnr_at(
+        &self,
+        scene: &Array2<f64>,
+        noise: &NoiseModel,
+        prior: StudyPrior,
+    ) -> Result<Vec<f64>> {
+        self.check_scored(scene, noise)?;
+        let (part, wiener) = self.prepared(scene, noise, prior)?;
+        part.blurred
+            .par_iter()
+            .enumerate()
+            .map(|(k, blurred)| {
+                let (_, restored) = self.frame(k, blurred, &wiener, noise)?;
+                psnr(&restored, scene, 1.0)
+            })
+            .collect()
+    }
+
+    /// The worst-case PSNR of [`PsfBank::psnr_at`]: the minimum, folded
+    /// from `+∞` with `f64::min` as [`worst_case`] folds it (so the same
+    /// value as `worst_case(&self.score(..)?)`'s first element).
+    ///
+    /// # Errors
+    /// As [`PsfBank::score_images`].
+    pub fn worst_psnr(
+        &self,
+        scene: &Array2<f64>,
+        noise: &NoiseModel,
+        prior: StudyPrior,
+    ) -> Result<f64> {
+        Ok(self
+            .psnr_at(scene, noise, prior)?
+            .into_iter()
+            .fold(f64::INFINITY, f64::min))
+    }
+
+    /// The checks of [`PsfBank::score_images`] on its inputs.
+    fn check_scored(&self, scene: &Array2<f64>, noise: &NoiseModel) -> Result<()> {
+        check_scene(scene)?;
+        noise.validate()?;
+        if scene.dim() != self.filter_psf.dim() {
+            return Err(Error::invalid(
+                "scene",
+                format!("{:?}", scene.dim()),
+                format!(
+                    "the PSF bank was computed for a {:?} scene",
+                    self.filter_psf.dim()
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The scene part and the one filter with the noise variance of `noise`.
+    fn prepared(
+        &self,
+        scene: &Array2<f64>,
+        noise: &NoiseModel,
+        prior: StudyPrior,
+    ) -> Result<(Arc<ScenePart>, PreparedWiener)> {
+        let part = self.scene_part(scene, noise, prior)?;
+        let wiener = part.wiener.with_noise(NoiseLevel::Model(*noise))?;
+        Ok((part, wiener))
+    }
+
+    /// One frame at list position `k`: the measurement of `blurred` under
+    /// `noise` seeded `noise.seed + k` (wrapping) and its restoration with
+    /// the one filter, divided by the light factor and clipped to `[0, 1]`.
+    fn frame(
+        &self,
+        k: usize,
+        blurred: &Array2<f64>,
+        wiener: &PreparedWiener,
+        noise: &NoiseModel,
+    ) -> Result<(Array2<f64>, Array2<f64>)> {
+        let light = self.light;
+        let draw = noise.with_seed(noise.seed.wrapping_add(k as u64));
+        let measured = draw.apply(blurred)?;
+        let (mut restored, _) = wiener.restore(&measured)?;
+        restored.mapv_inplace(|v| (v / light).clamp(0.0, 1.0));
+        Ok((measured, restored))
+    }
+
     /// The noise-independent part of scoring `scene` with `prior`, from the
     /// cache when the last call scored the same scene and prior (`noise`
     /// only seeds the filter preparation, whose result does not depend on it).
@@ -217,10 +293,16 @@ impl PsfBank {
         noise: &NoiseModel,
         prior: StudyPrior,
     ) -> Result<Arc<ScenePart>> {
-        let mut slot = self.cache.0.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(part) = slot.as_ref() {
-            if part.prior == prior && part.scene == scene {
-                return Ok(Arc::clone(part));
+        // the lock is not held while the part is computed: that work runs on
+        // rayon, whose waiting thread may take up another scoring of this
+        // bank (the regime sweep scores banks in parallel), which would
+        // then block on the lock its own thread holds
+        {
+            let slot = self.cache.0.lock().unwrap_or_else(|e| e.into_inner());
+            if let Some(part) = slot.as_ref() {
+                if part.prior == prior && part.scene == scene {
+                    return Ok(Arc::clone(part));
+                }
             }
         }
         let light = self.light;
@@ -238,7 +320,7 @@ impl PsfBank {
             blurred,
             wiener,
         });
-        *slot = Some(Arc::clone(&part));
+        *self.cache.0.lock().unwrap_or_else(|e| e.into_inner()) = Some(Arc::clone(&part));
         Ok(part)
     }
 
@@ -399,5 +481,119 @@ impl PsfBank {
             .into_iter()
             .map(|s| s.row)
             .collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dof;
+    use crate::imaging::formation::FocusedLens;
+
+    /// The scoring of one distance as `score_images` did it before the
+    /// PSNR-only path (session 10): kept as the reference.
+    fn reference_scores(
+        bank: &PsfBank,
+        scene: &Array2<f64>,
+        noise: &NoiseModel,
+        prior: StudyPrior,
+    ) -> Vec<(f64, f64, Array2<f64>, Array2<f64>)> {
+        let light = bank.light;
+        let wiener = bank
+            .filter(scene, noise, prior)
+            .unwrap()
+            .prepare(&bank.filter_psf, scene.dim())
+            .unwrap()
+            .with_noise(NoiseLevel::Model(*noise))
+            .unwrap();
+        bank.entries
+            .iter()
+            .enumerate()
+            .map(|(k, (_, _, psf))| {
+                let blurred = convolve_periodic(scene, psf)
+                    .unwrap()
+                    .mapv(|v| (v * light).max(0.0));
+                let draw = noise.with_seed(noise.seed.wrapping_add(k as u64));
+                let measured = draw.apply(&blurred).unwrap();
+                let (restored, _) = wiener.restore(&measured).unwrap();
+                let restored = restored.mapv(|v| (v / light).clamp(0.0, 1.0));
+                (
+                    psnr(&restored, scene, 1.0).unwrap(),
+                    ssim(&restored, scene, 1.0).unwrap(),
+                    measured.mapv(|v| v / light),
+                    restored,
+                )
+            })
+            .collect()
+    }
+
+    #[test]
+    fn psnr_only_scores_are_the_full_scores_bit_for_bit() {
+        let (f, n0, focus, lam) = (0.05, 2.0, 2.0, 550e-9);
+        let camera = StudyCamera::new(
+            FocusedLens::new(f, n0, focus, lam),
+            64,
+            2.0,
+            NoiseModel::new(20_000.0, 3.0, 12, 7).unwrap(),
+        );
+        let distances: Vec<f64> = [1.5, 0.5, -0.5, -1.5]
+            .iter()
+            .map(|w| dof::object_distance_for_w20_m(f, n0, focus, w * lam).unwrap())
+            .collect();
+        let side = 40;
+        let scene = Array2::from_shape_fn((side, side), |(i, j)| {
+            0.5 + 0.45 * ((i * 7 + j * 3) as f64 * 0.37).sin() * ((j as f64) * 0.21).cos()
+        });
+        let stopped = fft_exact_f_number(&camera, 64, 3.1);
+        let mut checked = 0;
+        for (pupil, n) in [(Pupil::circle(), n0), (Pupil::circle(), stopped)] {
+            let bank = PsfBank::new(&camera, &pupil, n, scene.dim(), &distances, focus).unwrap();
+            for noise in [
+                camera.noise,
+                NoiseModel::new(100.0, 20.0, 12, 1).unwrap(),
+                NoiseModel::new(1e5, 1.0, 10, u64::MAX - 1).unwrap(),
+            ] {
+                for prior in [StudyPrior::SceneSpectrum, StudyPrior::FitPowerLaw] {
+                    let want = reference_scores(&bank, &scene, &noise, prior);
+                    let full = bank.score_images(&scene, &noise, prior).unwrap();
+                    let fast = bank.psnr_at(&scene, &noise, prior).unwrap();
+                    assert_eq!(full.len(), want.len());
+                    assert_eq!(fast.len(), want.len());
+                    for ((w, s), p) in want.iter().zip(&full).zip(&fast) {
+                        assert_eq!(w.0.to_bits(), s.row.psnr_db.to_bits());
+                        assert_eq!(w.0.to_bits(), p.to_bits());
+                        assert_eq!(w.1.to_bits(), s.row.ssim.to_bits());
+                        assert_eq!(w.2, s.measured);
+                        assert_eq!(w.3, s.restored);
+                        checked += 1;
+                    }
+                    let rows: Vec<QualityRow> = full.iter().map(|s| s.row).collect();
+                    let worst = bank.worst_psnr(&scene, &noise, prior).unwrap();
+                    assert_eq!(worst.to_bits(), worst_case(&rows).unwrap().0.to_bits());
+                }
+            }
+        }
+        assert_eq!(checked, 2 * 3 * 2 * distances.len());
+    }
+
+    #[test]
+    fn psnr_only_scores_refuse_what_the_full_scores_refuse() {
+        let camera = StudyCamera::new(
+            FocusedLens::new(0.05, 2.0, 2.0, 550e-9),
+            64,
+            2.0,
+            NoiseModel::new(20_000.0, 3.0, 12, 7).unwrap(),
+        );
+        let bank = PsfBank::new(&camera, &Pupil::circle(), 2.0, (32, 32), &[2.0], 2.0).unwrap();
+        let other = Array2::from_elem((24, 32), 0.5);
+        let e = bank
+            .psnr_at(&other, &camera.noise, StudyPrior::SceneSpectrum)
+            .unwrap_err();
+        assert!(e.to_string().contains("scene"), "{e}");
+        let mut bad = Array2::from_elem((32, 32), 0.5);
+        bad[[3, 4]] = 1.5;
+        assert!(bank
+            .worst_psnr(&bad, &camera.noise, StudyPrior::SceneSpectrum)
+            .is_err());
     }
 }
