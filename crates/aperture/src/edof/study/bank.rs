@@ -490,6 +490,9 @@ mod tests {
     use crate::dof;
     use crate::imaging::formation::FocusedLens;
 
+    /// PSNR, SSIM, measurement and restored image of one distance.
+    type Scored = (f64, f64, Array2<f64>, Array2<f64>);
+
     /// The scoring of one distance as `score_images` did it before the
     /// PSNR-only path (session 10): kept as the reference.
     fn reference_scores(
@@ -497,32 +500,27 @@ mod tests {
         scene: &Array2<f64>,
         noise: &NoiseModel,
         prior: StudyPrior,
-    ) -> Vec<(f64, f64, Array2<f64>, Array2<f64>)> {
+    ) -> Result<Vec<Scored>> {
         let light = bank.light;
         let wiener = bank
-            .filter(scene, noise, prior)
-            .unwrap()
-            .prepare(&bank.filter_psf, scene.dim())
-            .unwrap()
-            .with_noise(NoiseLevel::Model(*noise))
-            .unwrap();
+            .filter(scene, noise, prior)?
+            .prepare(&bank.filter_psf, scene.dim())?
+            .with_noise(NoiseLevel::Model(*noise))?;
         bank.entries
             .iter()
             .enumerate()
             .map(|(k, (_, _, psf))| {
-                let blurred = convolve_periodic(scene, psf)
-                    .unwrap()
-                    .mapv(|v| (v * light).max(0.0));
+                let blurred = convolve_periodic(scene, psf)?.mapv(|v| (v * light).max(0.0));
                 let draw = noise.with_seed(noise.seed.wrapping_add(k as u64));
-                let measured = draw.apply(&blurred).unwrap();
-                let (restored, _) = wiener.restore(&measured).unwrap();
+                let measured = draw.apply(&blurred)?;
+                let (restored, _) = wiener.restore(&measured)?;
                 let restored = restored.mapv(|v| (v / light).clamp(0.0, 1.0));
-                (
-                    psnr(&restored, scene, 1.0).unwrap(),
-                    ssim(&restored, scene, 1.0).unwrap(),
+                Ok((
+                    psnr(&restored, scene, 1.0)?,
+                    ssim(&restored, scene, 1.0)?,
                     measured.mapv(|v| v / light),
                     restored,
-                )
+                ))
             })
             .collect()
     }
@@ -540,12 +538,19 @@ mod tests {
             .iter()
             .map(|w| dof::object_distance_for_w20_m(f, n0, focus, w * lam).unwrap())
             .collect();
-        let side = 40;
+        // a broadband texture: a deterministic white part on a pattern
+        let side = 48;
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
         let scene = Array2::from_shape_fn((side, side), |(i, j)| {
-            0.5 + 0.45 * ((i * 7 + j * 3) as f64 * 0.37).sin() * ((j as f64) * 0.21).cos()
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            let white = (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            0.5 + 0.3 * white
+                + 0.15 * ((i * 7 + j * 3) as f64 * 0.37).sin() * ((j as f64) * 0.21).cos()
         });
         let stopped = fft_exact_f_number(&camera, 64, 3.1);
-        let mut checked = 0;
+        let (mut checked, mut refused) = (0, 0);
         for (pupil, n) in [(Pupil::circle(), n0), (Pupil::circle(), stopped)] {
             let bank = PsfBank::new(&camera, &pupil, n, scene.dim(), &distances, focus).unwrap();
             for noise in [
@@ -554,7 +559,14 @@ mod tests {
                 NoiseModel::new(1e5, 1.0, 10, u64::MAX - 1).unwrap(),
             ] {
                 for prior in [StudyPrior::SceneSpectrum, StudyPrior::FitPowerLaw] {
-                    let want = reference_scores(&bank, &scene, &noise, prior);
+                    let Ok(want) = reference_scores(&bank, &scene, &noise, prior) else {
+                        // a refused case (a power law fitted to too few
+                        // rings) is refused by both paths
+                        assert!(bank.score_images(&scene, &noise, prior).is_err());
+                        assert!(bank.psnr_at(&scene, &noise, prior).is_err());
+                        refused += 1;
+                        continue;
+                    };
                     let full = bank.score_images(&scene, &noise, prior).unwrap();
                     let fast = bank.psnr_at(&scene, &noise, prior).unwrap();
                     assert_eq!(full.len(), want.len());
@@ -573,7 +585,9 @@ mod tests {
                 }
             }
         }
-        assert_eq!(checked, 2 * 3 * 2 * distances.len());
+        // most cases are scored, each distance compared
+        assert!(refused <= 4, "{refused} cases refused");
+        assert_eq!(checked, (2 * 3 * 2 - refused) * distances.len());
     }
 
     #[test]
