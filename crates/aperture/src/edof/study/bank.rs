@@ -525,8 +525,21 @@ mod tests {
             .collect()
     }
 
+    /// On one thread: the radial ring sums of the spectrum prior and of the
+    /// power-law fit (`restore::wiener::ring_average`) are rayon
+    /// fold/reduce, whose association follows the work stealing, so two
+    /// preparations of the same filter may differ in the last bits on
+    /// several threads; on one they are one sequence of additions.
     #[test]
     fn psnr_only_scores_are_the_full_scores_bit_for_bit() {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap()
+            .install(psnr_only_scores_match);
+    }
+
+    fn psnr_only_scores_match() {
         let (f, n0, focus, lam) = (0.05, 2.0, 2.0, 550e-9);
         let camera = StudyCamera::new(
             FocusedLens::new(f, n0, focus, lam),
