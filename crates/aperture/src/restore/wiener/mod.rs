@@ -44,6 +44,10 @@
 //! Boundaries are periodic unless [`Wiener::boundary`] says otherwise (see
 //! [`crate::restore`]).
 
+mod prepared;
+
+pub use prepared::PreparedWiener;
+
 use super::{check_array, check_array_fast, Boundary, Deconvolver, Fft2, Problem, RestoreReport};
 use crate::error::{require_finite, Error, Result};
 use crate::noise::NoiseModel;
@@ -446,55 +450,14 @@ impl Deconvolver for Wiener {
     }
 }
 
-/// A [`Wiener`] filter made once for one PSF and one image shape and
-/// applied to many measurements: the digital-EDOF premise, one filter for
-/// every depth. It keeps the PSF's transfer function and the signal prior
-/// evaluated on the spectrum grid, so a call costs the two transforms, the
-/// noise level (a detector model takes it from the measured mean) and one
-/// division per frequency. Results are those of [`Wiener::restore`] to
-/// rounding. A prior fitted to each measurement
-/// ([`SignalPrior::FitPowerLaw`]) is refitted at every call.
-#[derive(Clone)]
-pub struct PreparedWiener {
-    wiener: Wiener,
-    psf: Array2<f64>,
-    shape: (usize, usize),
-    otf: std::sync::Arc<super::Otf>,
-    /// Signal density at every half-spectrum sample (`kx·rows + ky`), for
-    /// the spectrum and power-law priors.
-    signal: Option<Vec<f64>>,
-}
-
 impl Wiener {
-    /// This filter prepared for `psf` and measurements of `shape`.
-    ///
-    /// # Errors
-    /// As [`Wiener::restore`] for the settings, the PSF and the shape.
-    pub fn prepare(&self, psf: &Array2<f64>, shape: (usize, usize)) -> Result<PreparedWiener> {
-        self.validate()?;
-        let probe = Array2::<f64>::zeros(shape);
-        let problem = Problem::with_otf(&probe, psf, self.boundary, 2, true, true)?;
-        let (rows, half) = (problem.fft.rows(), problem.fft.half());
-        let signal = match &self.prior {
-            SignalPrior::Spectrum(_) | SignalPrior::PowerLaw(_) => {
-                let mut grid = vec![0.0; rows * half];
-                grid.par_chunks_mut(rows).enumerate().for_each(|(kx, col)| {
-                    for (ky, v) in col.iter_mut().enumerate() {
-                        let (fx, fy) = problem.fft.freq(kx, ky);
-                        *v = self.signal_at(None, (fx * fx + fy * fy).sqrt());
-                    }
-                });
-                Some(grid)
-            }
-            _ => None,
-        };
-        Ok(PreparedWiener {
-            wiener: self.clone(),
-            psf: psf.clone(),
-            shape,
-            otf: problem.otf,
-            signal,
-        })
+    /// The noise variance for `measured` (its mean only matters to a
+    /// detector noise model).
+    fn noise_variance(&self, measured: &Array2<f64>) -> f64 {
+        match self.noise {
+            NoiseLevel::Model(_) => self.noise.variance(measured.mean().unwrap_or(0.0)),
+            NoiseLevel::Variance(v) => v,
+        }
     }
 
     /// Signal density at radial frequency `f` (cycles per pixel): the
@@ -517,11 +480,7 @@ impl Wiener {
         signal_grid: Option<&[f64]>,
         start: Instant,
     ) -> Result<(Array2<f64>, RestoreReport)> {
-        // the mean only matters to a detector noise model
-        let noise_var = match self.noise {
-            NoiseLevel::Model(_) => self.noise.variance(measured.mean().unwrap_or(0.0)),
-            NoiseLevel::Variance(v) => v,
-        };
+        let noise_var = self.noise_variance(measured);
         let fitted = match &self.prior {
             SignalPrior::FitPowerLaw => Some(fit_from_measured(&mut problem, noise_var)?),
             _ => None,
@@ -680,46 +639,6 @@ impl Gains<'_> {
             }
         }
         (num, den)
-    }
-}
-
-impl PreparedWiener {
-    /// The same prepared filter (transfer function and prior grid, which do
-    /// not depend on the noise) with another noise level: what a sweep over
-    /// noise regimes needs without preparing the filter again.
-    ///
-    /// # Errors
-    /// [`Error::InvalidInput`] for an invalid noise level.
-    pub fn with_noise(&self, noise: NoiseLevel) -> Result<PreparedWiener> {
-        let wiener = Wiener {
-            noise,
-            ..self.wiener.clone()
-        };
-        wiener.validate()?;
-        Ok(PreparedWiener {
-            wiener,
-            ..self.clone()
-        })
-    }
-
-    /// Restores `measured` (of the prepared shape) with the prepared filter.
-    ///
-    /// # Errors
-    /// [`Error::InvalidInput`] for another shape or a non-finite image.
-    pub fn restore(&self, measured: &Array2<f64>) -> Result<(Array2<f64>, RestoreReport)> {
-        let start = Instant::now();
-        if measured.dim() != self.shape {
-            return Err(Error::invalid(
-                "measured",
-                format!("{:?}", measured.dim()),
-                format!("the filter was prepared for {:?} images", self.shape),
-            ));
-        }
-        let w = &self.wiener;
-        let fit = matches!(w.prior, SignalPrior::FitPowerLaw);
-        let problem =
-            Problem::with_shared_otf(measured, &self.psf, w.boundary, 2, fit, self.otf.clone())?;
-        w.restore_problem(problem, measured, self.signal.as_deref(), start)
     }
 }
 
