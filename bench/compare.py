@@ -74,13 +74,19 @@ RESTORE_WORKLOADS = [
 ]
 RESTORE_EXTRA = {
     "wiener_2048": [("wiener_prior_2048",
-                     "our Wiener with a power-law prior fitted to the image (ratio to the flat-K row)")],
+                     "our Wiener with a power-law prior fitted to the image (ratio to the flat-K row)"),
+                    ("wiener_prior_2048_cached",
+                     "the same prior fitted once per scene (`Wiener::prepare_for_scene`), "
+                     "then one frame restored with it"),
+                    ("wiener_2048_f32", "the flat-K row with f32 transforms (`Precision::F32`)"),
+                    ("wiener_prior_2048_cached_f32", "the cached-prior row with f32 transforms")],
 }
 # (our benchmark, peer workload, peer library, required peer/ours)
 RESTORE_TARGETS = [
     ("wiener_2048", "wiener_2048", "scikit-image", 5.0),
     ("wiener_2048", "wiener_2048", "scikit-image-flatreg", 5.0),
     ("wiener_prior_2048", "wiener_2048", "scikit-image", 5.0),
+    ("wiener_prior_2048_cached", "wiener_2048", "scikit-image", 3.0),
     ("rl50_1024", "rl50_1024", "scikit-image", 5.0),
     ("layers16_1024", "layers16_1024", "scipy.signal.fftconvolve", 3.0),
 ]

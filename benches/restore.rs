@@ -11,6 +11,12 @@
 //!   K = 1e-3, on 2048².
 //! - `wiener_prior_2048`: our default kind of Wiener filter, with the signal
 //!   power law fitted from the measured image (`SignalPrior::FitPowerLaw`).
+//! - `wiener_prior_2048_cached`: the same filter with the prior fitted once
+//!   per scene (`Wiener::prepare_for_scene`, not timed) and one frame
+//!   restored with it (`PreparedWiener::restore`): the cost per frame of a
+//!   scene's many frames.
+//! - `wiener_2048_f32`, `wiener_prior_2048_cached_f32`: those with the
+//!   transforms in f32 (`Precision::F32`; images in and out in f64).
 //! - `rl50_1024`: 50 Richardson–Lucy iterations on 1024².
 //! - `layers16_1024`: a 1024² scene split into 16 depth layers (block labels,
 //!   see [`depth_label`]); each masked layer `mask_l·image` is convolved with
@@ -31,6 +37,7 @@
 //!   plus the 16 PSF transforms.
 
 use aperture::fft::real2::Rfft2;
+use aperture::fft::Precision;
 use aperture::imaging::formation::Edges;
 use aperture::imaging::{fft_convolve_same, ConvolutionSum};
 use aperture::psf::system_psf;
@@ -84,6 +91,23 @@ fn wiener(g: &mut BenchmarkGroup<'_, WallTime>, psf: &Array2<f64>) {
     });
     g.bench_function("wiener_prior_2048", |b| {
         b.iter(|| black_box(prior.restore(black_box(&measured), psf).unwrap()))
+    });
+    // the prior fitted once per scene (not timed), one frame restored with it
+    let cached = prior.prepare_for_scene(psf, &measured).expect("scene prior");
+    g.bench_function("wiener_prior_2048_cached", |b| {
+        b.iter(|| black_box(cached.restore(black_box(&measured)).unwrap()))
+    });
+    let flat32 = flat.clone().precision(Precision::F32);
+    g.bench_function("wiener_2048_f32", |b| {
+        b.iter(|| black_box(flat32.restore(black_box(&measured), psf).unwrap()))
+    });
+    let cached32 = prior
+        .clone()
+        .precision(Precision::F32)
+        .prepare_for_scene(psf, &measured)
+        .expect("scene prior f32");
+    g.bench_function("wiener_prior_2048_cached_f32", |b| {
+        b.iter(|| black_box(cached32.restore(black_box(&measured)).unwrap()))
     });
 }
 

@@ -10,9 +10,10 @@
 
 use crate::arrays::{image, out2, AnyArray};
 use crate::errors::{compute, invalid, Failure};
+use crate::optics::precision_keyword;
 use aperture::restore::{
-    convolve_periodic, Boundary, Deconvolver, NoiseLevel, RichardsonLucy, SignalPrior,
-    TotalVariation, Wiener,
+    convolve_periodic_in, Boundary, Deconvolver, NoiseLevel, Precision, RichardsonLucy,
+    SignalPrior, TotalVariation, Wiener,
 };
 use aperture::superres::estimate_noise_sigma;
 use ndarray::Array2;
@@ -81,7 +82,7 @@ fn run(
     Ok(out2(py, out))
 }
 
-/// wiener(image, psf, balance=None, prior="spectrum", noise_sigma=None, boundary="periodic") -> ndarray
+/// wiener(image, psf, balance=None, prior="spectrum", noise_sigma=None, boundary="periodic", precision="f64") -> ndarray
 ///
 /// Wiener deconvolution W = H*·S_f / (|H|²·S_f + S_n) (N. Wiener 1949;
 /// Gonzalez & Woods, Digital Image Processing, ch. 5).
@@ -94,13 +95,15 @@ fn run(
 /// Wiener optimum; above 1 smoother, below 1 sharper).
 /// prior="flat": the constant noise-to-signal filter H*/(|H|² + balance),
 /// scikit-image's `wiener` with a unit-impulse regulariser; `balance` is
-/// required.
+/// required. precision="f32" runs the transforms in single precision
+/// (images in and out float64; restored PSNR within 0.01 dB of f64).
 ///
 /// Example:
 ///     >>> restored = aperture.wiener(blurred, psf)             # fitted prior
 ///     >>> restored = aperture.wiener(blurred, psf, 1e-3, prior="flat")
 #[pyfunction]
-#[pyo3(signature = (image, psf, balance=None, prior="spectrum", noise_sigma=None, boundary="periodic"))]
+#[pyo3(signature = (image, psf, balance=None, prior="spectrum", noise_sigma=None, boundary="periodic", precision=None))]
+#[allow(clippy::too_many_arguments)]
 pub fn wiener(
     py: Python<'_>,
     image: AnyArray<'_>,
@@ -109,7 +112,9 @@ pub fn wiener(
     prior: &str,
     noise_sigma: Option<f64>,
     boundary: &str,
+    precision: Option<&str>,
 ) -> PyResult<Py<PyArray2<f64>>> {
+    let precision = precision_keyword(precision, Precision::F64)?;
     let prior = prior.to_string();
     run(py, image, psf, boundary.to_string(), move |img, _psf, b| {
         let filter = match prior.as_str() {
@@ -152,11 +157,11 @@ pub fn wiener(
                 ))
             }
         };
-        Ok(Box::new(filter.boundary(b)))
+        Ok(Box::new(filter.boundary(b).precision(precision)))
     })
 }
 
-/// richardson_lucy(image, psf, num_iter=50, boundary="periodic") -> ndarray
+/// richardson_lucy(image, psf, num_iter=50, boundary="periodic", precision="f64") -> ndarray
 ///
 /// Richardson–Lucy deconvolution, the maximum-likelihood estimate under
 /// Poisson noise: x ← x · (ĥ ⊛ (y / (h ⊛ x))), ĥ the flipped PSF
@@ -165,21 +170,25 @@ pub fn wiener(
 /// start gives the same iterate), keeps the flux, stays non-negative
 /// (negative samples are set to 0 first). Matches
 /// skimage.restoration.richardson_lucy(image, psf, num_iter, clip=False)
-/// wherever zero-padded and circular convolution agree.
+/// wherever zero-padded and circular convolution agree. precision="f32"
+/// runs the transforms in single precision (estimate and sums in float64).
 ///
 /// Example:
 ///     >>> restored = aperture.richardson_lucy(blurred, psf, num_iter=30)
 #[pyfunction]
-#[pyo3(signature = (image, psf, num_iter=50, boundary="periodic"))]
+#[pyo3(signature = (image, psf, num_iter=50, boundary="periodic", precision=None))]
 pub fn richardson_lucy(
     py: Python<'_>,
     image: AnyArray<'_>,
     psf: AnyArray<'_>,
     num_iter: usize,
     boundary: &str,
+    precision: Option<&str>,
 ) -> PyResult<Py<PyArray2<f64>>> {
+    let precision = precision_keyword(precision, Precision::F64)?;
     run(py, image, psf, boundary.to_string(), move |_, _, b| {
-        Ok(Box::new(RichardsonLucy::new(num_iter).boundary(b)))
+        let rl = RichardsonLucy::new(num_iter).boundary(b);
+        Ok(Box::new(rl.precision(precision)))
     })
 }
 
@@ -208,21 +217,25 @@ pub fn tv_deconvolve(
     })
 }
 
-/// convolve(image, psf) -> ndarray
+/// convolve(image, psf, precision="f64") -> ndarray
 ///
 /// The circular convolution h ⊛ x that the restorations invert (the PSF
 /// centred at [rows//2, cols//2] of its array, scaled to unit sum): the
-/// forward model for building test problems.
+/// forward model for building test problems. precision="f32" runs the
+/// transforms in single precision (within 1e-6 of the f64 peak).
 ///
 /// Example:
 ///     >>> blurred = aperture.convolve(scene, psf)
 #[pyfunction]
+#[pyo3(signature = (image, psf, precision=None))]
 pub fn convolve(
     py: Python<'_>,
     image: AnyArray<'_>,
     psf: AnyArray<'_>,
+    precision: Option<&str>,
 ) -> PyResult<Py<PyArray2<f64>>> {
+    let precision = precision_keyword(precision, Precision::F64)?;
     let (img, psf) = inputs(&image, &psf)?;
-    let out = compute(py, move || Ok(convolve_periodic(&img, &psf)?))?;
+    let out = compute(py, move || Ok(convolve_periodic_in(&img, &psf, precision)?))?;
     Ok(out2(py, out))
 }

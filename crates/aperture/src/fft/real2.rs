@@ -25,7 +25,8 @@
 //!   [`POOL_MIN_BYTES`]); [`release_buffers`] empties it.
 
 pub(crate) use super::plan;
-use num_complex::Complex64;
+use super::{plan_in, Real};
+use num_complex::Complex;
 use rayon::prelude::*;
 use rustfft::Fft;
 use std::sync::{Arc, Mutex, OnceLock};
@@ -66,26 +67,52 @@ pub const POOL_LIMIT_BYTES: usize = 256 << 20;
 /// Smallest buffer the pool keeps (1 MiB); smaller ones are left to the allocator.
 pub const POOL_MIN_BYTES: usize = 1 << 20;
 
-fn pool() -> &'static Mutex<Vec<Vec<Complex64>>> {
-    static POOL: OnceLock<Mutex<Vec<Vec<Complex64>>>> = OnceLock::new();
-    POOL.get_or_init(|| Mutex::new(Vec::new()))
+/// A precision of the real pipelines: [`Real`] with a buffer pool of its own.
+pub trait Pooled: Real {
+    /// The process-wide pool of complex work buffers of this precision.
+    fn pool() -> &'static Mutex<Vec<Vec<Complex<Self>>>>;
 }
 
-fn bytes_of(v: &Vec<Complex64>) -> usize {
-    v.capacity() * std::mem::size_of::<Complex64>()
+impl Pooled for f64 {
+    fn pool() -> &'static Mutex<Vec<Vec<Complex<f64>>>> {
+        static POOL: OnceLock<Mutex<Vec<Vec<Complex<f64>>>>> = OnceLock::new();
+        POOL.get_or_init(|| Mutex::new(Vec::new()))
+    }
 }
 
-/// Frees the work buffers kept by the pool (see the module doc).
+impl Pooled for f32 {
+    fn pool() -> &'static Mutex<Vec<Vec<Complex<f32>>>> {
+        static POOL: OnceLock<Mutex<Vec<Vec<Complex<f32>>>>> = OnceLock::new();
+        POOL.get_or_init(|| Mutex::new(Vec::new()))
+    }
+}
+
+fn pool<T: Pooled>() -> &'static Mutex<Vec<Vec<Complex<T>>>> {
+    T::pool()
+}
+
+fn bytes_of<T>(v: &Vec<Complex<T>>) -> usize {
+    v.capacity() * std::mem::size_of::<Complex<T>>()
+}
+
+/// Frees the work buffers kept by the pools (see the module doc).
 pub fn release_buffers() {
-    pool().lock().unwrap_or_else(|e| e.into_inner()).clear();
+    pool::<f64>()
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .clear();
+    pool::<f32>()
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .clear();
 }
 
 /// A complex work buffer of `len` elements whose contents are unspecified
 /// (the caller overwrites them): the smallest pooled buffer that fits, or
 /// a new one.
-fn take_buffer(len: usize) -> Vec<Complex64> {
+fn take_buffer<T: Pooled>(len: usize) -> Vec<Complex<T>> {
     let found = {
-        let mut pool = pool().lock().unwrap_or_else(|e| e.into_inner());
+        let mut pool = pool::<T>().lock().unwrap_or_else(|e| e.into_inner());
         let best = pool
             .iter()
             .enumerate()
@@ -96,19 +123,19 @@ fn take_buffer(len: usize) -> Vec<Complex64> {
     };
     match found {
         Some(mut b) => {
-            b.resize(len, Complex64::default());
+            b.resize(len, Complex::default());
             b
         }
-        None => vec![Complex64::default(); len],
+        None => vec![Complex::default(); len],
     }
 }
 
 /// Gives a buffer back to the pool (or drops it: small, or over the limit).
-fn return_buffer(buf: Vec<Complex64>) {
+fn return_buffer<T: Pooled>(buf: Vec<Complex<T>>) {
     if bytes_of(&buf) < POOL_MIN_BYTES {
         return;
     }
-    let mut pool = pool().lock().unwrap_or_else(|e| e.into_inner());
+    let mut pool = pool::<T>().lock().unwrap_or_else(|e| e.into_inner());
     let mut total: usize = pool.iter().map(bytes_of).sum::<usize>() + bytes_of(&buf);
     // make room by dropping the smallest buffers first
     while total > POOL_LIMIT_BYTES && !pool.is_empty() {
@@ -124,9 +151,9 @@ fn return_buffer(buf: Vec<Complex64>) {
 }
 
 /// A pooled complex work buffer (see the module doc); derefs to a slice.
-pub struct WorkBuf(Vec<Complex64>);
+pub struct WorkBuf<T: Pooled = f64>(Vec<Complex<T>>);
 
-impl WorkBuf {
+impl<T: Pooled> WorkBuf<T> {
     /// `len` elements of unspecified contents.
     pub(crate) fn uninit(len: usize) -> Self {
         WorkBuf(take_buffer(len))
@@ -135,34 +162,46 @@ impl WorkBuf {
     /// `len` zeros.
     pub(crate) fn zeroed(len: usize) -> Self {
         let mut b = take_buffer(len);
-        b.fill(Complex64::default());
+        b.fill(Complex::default());
         WorkBuf(b)
     }
 
     /// The buffer as an owned vector, taken out of the pool for good (for
     /// spectra an operator keeps for its lifetime).
-    pub fn into_vec(mut self) -> Vec<Complex64> {
+    pub fn into_vec(mut self) -> Vec<Complex<T>> {
         std::mem::take(&mut self.0)
     }
 }
 
-impl std::ops::Deref for WorkBuf {
-    type Target = [Complex64];
-    fn deref(&self) -> &[Complex64] {
+impl<T: Pooled> std::ops::Deref for WorkBuf<T> {
+    type Target = [Complex<T>];
+    fn deref(&self) -> &[Complex<T>] {
         &self.0
     }
 }
 
-impl std::ops::DerefMut for WorkBuf {
-    fn deref_mut(&mut self) -> &mut [Complex64] {
+impl<T: Pooled> std::ops::DerefMut for WorkBuf<T> {
+    fn deref_mut(&mut self) -> &mut [Complex<T>] {
         &mut self.0
     }
 }
 
-impl Drop for WorkBuf {
+impl<T: Pooled> Drop for WorkBuf<T> {
     fn drop(&mut self) {
         return_buffer(std::mem::take(&mut self.0));
     }
+}
+
+/// `z` in `f64` (exact).
+#[inline(always)]
+pub(crate) fn widen_c<T: Real>(z: Complex<T>) -> Complex<f64> {
+    Complex::new(z.re.widen(), z.im.widen())
+}
+
+/// `z` rounded to precision `T` (the identity for `f64`).
+#[inline(always)]
+pub(crate) fn narrow_c<T: Real>(z: Complex<f64>) -> Complex<T> {
+    Complex::new(T::narrow(z.re), T::narrow(z.im))
 }
 
 /// Whether every sample of `v` is finite, in one vectorisable pass
@@ -194,40 +233,57 @@ pub(crate) fn check_array_fast(field: &str, a: &ndarray::Array2<f64>) -> crate::
 }
 
 /// Row transforms of some rows of a real grid, two rows per complex row.
-#[derive(Default)]
-pub(crate) struct RowSpectra {
+pub(crate) struct RowSpectra<T: Pooled = f64> {
     /// Grid rows packed in each complex row (`None`: the odd row out).
     pairs: Vec<(usize, Option<usize>)>,
     /// `pairs.len() × cols`: the FFT along x of `a + i·b`.
-    data: Option<WorkBuf>,
+    data: Option<WorkBuf<T>>,
     /// The pairs cover every grid row (no zero-filling needed).
     dense: bool,
 }
 
-impl RowSpectra {
+impl<T: Pooled> Default for RowSpectra<T> {
+    fn default() -> Self {
+        RowSpectra {
+            pairs: Vec::new(),
+            data: None,
+            dense: false,
+        }
+    }
+}
+
+impl<T: Pooled> RowSpectra<T> {
     /// The packed row transforms (empty before the first row pass).
-    fn rows(&self) -> &[Complex64] {
+    fn rows(&self) -> &[Complex<T>] {
         self.data.as_deref().unwrap_or(&[])
     }
 }
 
-/// A planned real 2D FFT of a `rows × cols` grid.
-pub(crate) struct RealFft2 {
+/// A planned real 2D FFT of a `rows × cols` grid whose buffers are in
+/// precision `T` (the real samples it reads and writes are `f64`).
+pub(crate) struct RealFft2<T: Pooled = f64> {
     rows: usize,
     cols: usize,
     half: usize,
-    row_fwd: Arc<dyn Fft<f64>>,
-    row_inv: Arc<dyn Fft<f64>>,
-    col_fwd: Arc<dyn Fft<f64>>,
-    col_inv: Arc<dyn Fft<f64>>,
+    row_fwd: Arc<dyn Fft<T>>,
+    row_inv: Arc<dyn Fft<T>>,
+    col_fwd: Arc<dyn Fft<T>>,
+    col_inv: Arc<dyn Fft<T>>,
     scratch_len: usize,
 }
 
 impl RealFft2 {
-    /// Plans the transforms of a `rows × cols` grid (both ≥ 1).
+    /// Plans the `f64` transforms of a `rows × cols` grid (both ≥ 1).
     pub(crate) fn new(rows: usize, cols: usize) -> Self {
-        let (row_fwd, row_inv) = (plan(cols, false), plan(cols, true));
-        let (col_fwd, col_inv) = (plan(rows, false), plan(rows, true));
+        Self::new_in(rows, cols)
+    }
+}
+
+impl<T: Pooled> RealFft2<T> {
+    /// Plans the transforms of a `rows × cols` grid (both ≥ 1) in precision `T`.
+    pub(crate) fn new_in(rows: usize, cols: usize) -> Self {
+        let (row_fwd, row_inv) = (plan_in::<T>(cols, false), plan_in::<T>(cols, true));
+        let (col_fwd, col_inv) = (plan_in::<T>(rows, false), plan_in::<T>(rows, true));
         let scratch_len = [&row_fwd, &row_inv, &col_fwd, &col_inv]
             .iter()
             .map(|f| f.get_inplace_scratch_len())
@@ -261,13 +317,13 @@ impl RealFft2 {
     }
 
     /// A zeroed half spectrum (`half · rows`), pooled.
-    pub(crate) fn spectrum(&self) -> WorkBuf {
+    pub(crate) fn spectrum(&self) -> WorkBuf<T> {
         WorkBuf::zeroed(self.half * self.rows)
     }
 
     /// A half spectrum of unspecified contents, pooled (for passes that
     /// overwrite every element).
-    pub(crate) fn work_spectrum(&self) -> WorkBuf {
+    pub(crate) fn work_spectrum(&self) -> WorkBuf<T> {
         WorkBuf::uninit(self.half * self.rows)
     }
 
@@ -278,13 +334,13 @@ impl RealFft2 {
     }
 
     /// A buffer for one block of [`TILE`] spectrum columns.
-    pub(crate) fn block_buffer(&self) -> Vec<Complex64> {
-        vec![Complex64::default(); TILE * self.rows]
+    pub(crate) fn block_buffer(&self) -> Vec<Complex<T>> {
+        vec![Complex::default(); TILE * self.rows]
     }
 
     /// FFT scratch large enough for every transform of this plan.
-    pub(crate) fn scratch(&self) -> Vec<Complex64> {
-        vec![Complex64::default(); self.scratch_len]
+    pub(crate) fn scratch(&self) -> Vec<Complex<T>> {
+        vec![Complex::default(); self.scratch_len]
     }
 
     /// Row pass: transforms along x the listed grid rows (distinct), whose
@@ -295,7 +351,7 @@ impl RealFft2 {
         &self,
         grid_rows: &[usize],
         in_cols: usize,
-        out: &mut RowSpectra,
+        out: &mut RowSpectra<T>,
         fill: F,
     ) -> bool
     where
@@ -311,7 +367,7 @@ impl RealFft2 {
         let len = out.pairs.len() * stride;
         let data = match out.data.take() {
             Some(mut d) if d.0.capacity() >= len => {
-                d.0.resize(len, Complex64::default());
+                d.0.resize(len, Complex::default());
                 d
             }
             _ => WorkBuf::uninit(len),
@@ -332,16 +388,16 @@ impl RealFft2 {
                             fill(yb, b);
                             finite &= all_finite(b);
                             for ((o, x), y) in row.iter_mut().zip(a.iter()).zip(b.iter()) {
-                                *o = Complex64::new(*x, *y);
+                                *o = Complex::new(T::narrow(*x), T::narrow(*y));
                             }
                         }
                         None => {
                             for (o, x) in row.iter_mut().zip(a.iter()) {
-                                *o = Complex64::new(*x, 0.0);
+                                *o = Complex::new(T::narrow(*x), T::zero());
                             }
                         }
                     }
-                    row[in_cols..].fill(Complex64::default());
+                    row[in_cols..].fill(Complex::default());
                     fft.process_with_scratch(row, scratch);
                     finite
                 },
@@ -353,17 +409,18 @@ impl RealFft2 {
     /// (`nk = block.len() / rows`), transformed along y, into `block`.
     pub(crate) fn columns_forward(
         &self,
-        rs: &RowSpectra,
+        rs: &RowSpectra<T>,
         k0: usize,
-        block: &mut [Complex64],
-        scratch: &mut [Complex64],
+        block: &mut [Complex<T>],
+        scratch: &mut [Complex<T>],
     ) {
         let (rows, cols) = (self.rows, self.cols);
         let nk = block.len() / rows;
         if !rs.dense {
-            block.fill(Complex64::default());
+            block.fill(Complex::default());
         }
-        let minus_half_i = Complex64::new(0.0, -0.5);
+        let half = T::narrow(0.5);
+        let minus_half_i = Complex::new(T::zero(), -half);
         let stride = self.row_stride();
         let data = rs.rows();
         for (p, &(ya, yb)) in rs.pairs.iter().enumerate() {
@@ -373,7 +430,7 @@ impl RealFft2 {
                 let a = z[kx];
                 let b = z[(cols - kx) % cols].conj();
                 let col = &mut block[dk * rows..(dk + 1) * rows];
-                col[ya] = (a + b) * 0.5;
+                col[ya] = (a + b) * half;
                 if let Some(yb) = yb {
                     col[yb] = (a - b) * minus_half_i;
                 }
@@ -383,7 +440,7 @@ impl RealFft2 {
     }
 
     /// Inverse transforms along y every column in `block` (whole columns).
-    pub(crate) fn columns_inverse(&self, block: &mut [Complex64], scratch: &mut [Complex64]) {
+    pub(crate) fn columns_inverse(&self, block: &mut [Complex<T>], scratch: &mut [Complex<T>]) {
         if !block.is_empty() {
             self.col_inv.process_with_scratch(block, scratch);
         }
@@ -393,14 +450,14 @@ impl RealFft2 {
     /// `spec` (a half spectrum) in parallel and sums what it returns.
     pub(crate) fn column_blocks<S, I, B>(
         &self,
-        spec: &mut [Complex64],
+        spec: &mut [Complex<T>],
         init: I,
         body: B,
     ) -> (f64, f64)
     where
         S: Send,
         I: Fn() -> S + Sync + Send,
-        B: Fn(&mut S, usize, &mut [Complex64]) -> (f64, f64) + Sync + Send,
+        B: Fn(&mut S, usize, &mut [Complex<T>]) -> (f64, f64) + Sync + Send,
     {
         spec.par_chunks_mut(TILE * self.rows)
             .enumerate()
@@ -414,7 +471,7 @@ impl RealFft2 {
     /// `out`, row-major, scaled by `1/(rows·cols)`.
     pub(crate) fn rows_inverse(
         &self,
-        spec: &[Complex64],
+        spec: &[Complex<T>],
         y0: usize,
         x0: usize,
         nc: usize,
@@ -429,7 +486,7 @@ impl RealFft2 {
     /// `emit` returns.
     pub(crate) fn rows_inverse_with<E>(
         &self,
-        spec: &[Complex64],
+        spec: &[Complex<T>],
         y0: usize,
         x0: usize,
         nc: usize,
@@ -450,7 +507,7 @@ impl RealFft2 {
             .map_init(
                 || {
                     (
-                        vec![Complex64::default(); PAIRS_PER_TASK * cols],
+                        vec![Complex::<T>::default(); PAIRS_PER_TASK * cols],
                         self.scratch(),
                         vec![0.0; nc],
                     )
@@ -476,10 +533,10 @@ impl RealFft2 {
                             let b = if 2 * q + 1 < nrows {
                                 col[ya + 1]
                             } else {
-                                Complex64::default()
+                                Complex::default()
                             };
                             let (a, b) = if conj { (a.conj(), b.conj()) } else { (a, b) };
-                            buf[q * cols + kx] = Complex64::new(a.re - b.im, a.im + b.re);
+                            buf[q * cols + kx] = Complex::new(a.re - b.im, a.im + b.re);
                         }
                     }
                     fft.process_with_scratch(buf, scratch);
@@ -489,11 +546,11 @@ impl RealFft2 {
                         let z = &buf[q * cols + x0..q * cols + x0 + nc];
                         if i % 2 == 0 {
                             for (o, v) in vals.iter_mut().zip(z) {
-                                *o = v.re * scale;
+                                *o = v.re.widen() * scale;
                             }
                         } else {
                             for (o, v) in vals.iter_mut().zip(z) {
-                                *o = v.im * scale;
+                                *o = v.im.widen() * scale;
                             }
                         }
                         let s = emit(i0 + i, orow, vals);
@@ -527,19 +584,27 @@ impl RealFft2 {
 /// fft.inverse(&mut spec, &mut back);
 /// assert!(img.iter().zip(&back).all(|(a, b)| (a - b).abs() < 1e-12));
 /// ```
-pub struct Rfft2 {
-    pub(crate) plan: RealFft2,
+pub struct Rfft2<T: Pooled = f64> {
+    pub(crate) plan: RealFft2<T>,
     /// Row transforms of the last forward pass (two rows per complex row).
-    pub(crate) rows_buf: RowSpectra,
+    pub(crate) rows_buf: RowSpectra<T>,
     /// `0..rows`, the rows every full-grid transform reads.
     pub(crate) all_rows: Vec<usize>,
 }
 
 impl Rfft2 {
-    /// Plans the transforms of a `rows × cols` image (both ≥ 1).
+    /// Plans the `f64` transforms of a `rows × cols` image (both ≥ 1).
     pub fn new(rows: usize, cols: usize) -> Self {
+        Self::new_in(rows, cols)
+    }
+}
+
+impl<T: Pooled> Rfft2<T> {
+    /// Plans the transforms of a `rows × cols` image (both ≥ 1) with
+    /// buffers in precision `T` (`f64` samples in and out).
+    pub fn new_in(rows: usize, cols: usize) -> Self {
         Rfft2 {
-            plan: RealFft2::new(rows, cols),
+            plan: RealFft2::new_in(rows, cols),
             rows_buf: RowSpectra::default(),
             all_rows: (0..rows).collect(),
         }
@@ -562,13 +627,13 @@ impl Rfft2 {
 
     /// A zeroed half spectrum (`half · rows`; a pooled buffer, see the
     /// module doc).
-    pub fn spectrum(&self) -> WorkBuf {
+    pub fn spectrum(&self) -> WorkBuf<T> {
         self.plan.spectrum()
     }
 
     /// A half spectrum of unspecified contents, for [`Rfft2::forward`]
     /// (which overwrites all of it); pooled.
-    pub fn work_spectrum(&self) -> WorkBuf {
+    pub fn work_spectrum(&self) -> WorkBuf<T> {
         self.plan.work_spectrum()
     }
 
@@ -587,7 +652,7 @@ impl Rfft2 {
     ///
     /// # Panics
     /// If a slice has the wrong length (a programmer error).
-    pub fn forward(&mut self, input: &[f64], spec: &mut [Complex64]) {
+    pub fn forward(&mut self, input: &[f64], spec: &mut [Complex<T>]) {
         let (rows, cols) = (self.rows(), self.cols());
         assert_eq!(input.len(), rows * cols, "Rfft2::forward: input length");
         assert_eq!(
@@ -612,7 +677,7 @@ impl Rfft2 {
     ///
     /// # Panics
     /// If a slice has the wrong length (a programmer error).
-    pub fn inverse(&mut self, spec: &mut [Complex64], out: &mut [f64]) {
+    pub fn inverse(&mut self, spec: &mut [Complex<T>], out: &mut [f64]) {
         assert_eq!(
             out.len(),
             self.rows() * self.cols(),

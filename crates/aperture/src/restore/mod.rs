@@ -69,9 +69,10 @@ pub use wiener::{NoiseLevel, PowerLaw, PreparedWiener, RadialSpectrum, SignalPri
 
 use crate::error::{Error, Result};
 pub(crate) use crate::fft::real2::Rfft2 as Fft2;
-use crate::fft::real2::{RealFft2, RowSpectra, WorkBuf, TILE};
+use crate::fft::real2::{Pooled, RealFft2, RowSpectra, WorkBuf, TILE};
+pub use crate::fft::Precision;
 use ndarray::Array2;
-use num_complex::Complex64;
+use num_complex::Complex;
 use rayon::prelude::*;
 
 /// Working memory the restorers may use, in GB (10^9 bytes).
@@ -142,7 +143,7 @@ pub(crate) use crate::error::check_array;
 pub(crate) use crate::fft::real2::check_array_fast;
 pub(crate) use crate::fft::real2::copy_row;
 
-impl Fft2 {
+impl<T: Pooled> Fft2<T> {
     /// Frequencies `(fx, fy)` in cycles per pixel of spectrum index `(kx, ky)`.
     pub(crate) fn freq(&self, kx: usize, ky: usize) -> (f64, f64) {
         let rows = self.rows();
@@ -184,13 +185,13 @@ impl Fft2 {
     pub(crate) fn filter<G>(
         &mut self,
         input: &[f64],
-        otf: &Otf,
-        spec: &mut [Complex64],
+        otf: &Otf<T>,
+        spec: &mut [Complex<T>],
         out: &mut [f64],
         gain: G,
     ) -> ((f64, f64), bool)
     where
-        G: Fn(usize, &mut [Complex64], &[Complex64]) -> (f64, f64) + Sync + Send,
+        G: Fn(usize, &mut [Complex<T>], &[Complex<T>]) -> (f64, f64) + Sync + Send,
     {
         let fill = rows_of(input, self.cols());
         let emit = copy_row;
@@ -207,15 +208,15 @@ impl Fft2 {
     pub(crate) fn filter_with<F, G, E>(
         &mut self,
         fill: F,
-        otf: &Otf,
-        spec: &mut [Complex64],
+        otf: &Otf<T>,
+        spec: &mut [Complex<T>],
         out: &mut [f64],
         gain: G,
         emit: E,
     ) -> ((f64, f64), (f64, f64), bool)
     where
         F: Fn(usize, &mut [f64]) + Sync,
-        G: Fn(usize, &mut [Complex64], &[Complex64]) -> (f64, f64) + Sync + Send,
+        G: Fn(usize, &mut [Complex<T>], &[Complex<T>]) -> (f64, f64) + Sync + Send,
         E: Fn(usize, &mut [f64], &[f64]) -> (f64, f64) + Sync + Send,
     {
         let cols = self.cols();
@@ -226,7 +227,7 @@ impl Fft2 {
         let rows = plan.rows();
         let sums = plan.column_blocks(
             spec,
-            || (plan.scratch(), vec![Complex64::default(); TILE * rows]),
+            || (plan.scratch(), vec![Complex::<T>::default(); TILE * rows]),
             |(scratch, hbuf), k0, block| {
                 plan.columns_forward(rows_buf, k0, block, scratch);
                 let h = otf.block(plan, k0, block.len(), hbuf, scratch);
@@ -242,18 +243,18 @@ impl Fft2 {
 
 /// The transfer function of the PSF on a working grid: its row transforms
 /// (the PSF occupies few rows), and optionally the whole half spectrum.
-pub(crate) struct Otf {
+pub(crate) struct Otf<T: Pooled = f64> {
     /// Row transforms of the wrapped unit-sum PSF.
-    rows: RowSpectra,
+    rows: RowSpectra<T>,
     /// The half spectrum, when stored (methods that apply it many times).
-    stored: Option<WorkBuf>,
+    stored: Option<WorkBuf<T>>,
 }
 
-impl Otf {
+impl<T: Pooled> Otf<T> {
     /// The transfer function of `psf` (centre `(pr/2, pc/2)`, no larger
     /// than the grid) on the grid of `plan`, scaled by `1/total`; the half
     /// spectrum is kept when `store`.
-    fn new(plan: &RealFft2, psf: &Array2<f64>, total: f64, store: bool) -> Self {
+    fn new(plan: &RealFft2<T>, psf: &Array2<f64>, total: f64, store: bool) -> Self {
         let (wr, wc) = (plan.rows(), plan.cols());
         let (pr, pc) = psf.dim();
         let (cy, cx) = (pr / 2, pc / 2);
@@ -289,12 +290,12 @@ impl Otf {
     /// stored spectrum, or computed into `buf`.
     fn block<'a>(
         &'a self,
-        plan: &RealFft2,
+        plan: &RealFft2<T>,
         k0: usize,
         len: usize,
-        buf: &'a mut [Complex64],
-        scratch: &mut [Complex64],
-    ) -> &'a [Complex64] {
+        buf: &'a mut [Complex<T>],
+        scratch: &mut [Complex<T>],
+    ) -> &'a [Complex<T>] {
         let start = k0 * plan.rows();
         match &self.stored {
             Some(s) => &s[start..start + len],
@@ -307,7 +308,7 @@ impl Otf {
     }
 
     /// The stored half spectrum (the problem must have been built with it).
-    pub(crate) fn stored(&self) -> &[Complex64] {
+    pub(crate) fn stored(&self) -> &[Complex<T>] {
         self.stored
             .as_deref()
             .expect("Problem built without a stored OTF")
@@ -321,14 +322,18 @@ pub(crate) fn rows_of(x: &[f64], cols: usize) -> impl Fn(usize, &mut [f64]) + Sy
 }
 
 /// `block *= h` (or `h̄` when `adjoint`), element-wise; no sums.
-pub(crate) fn apply_otf(block: &mut [Complex64], h: &[Complex64], adjoint: bool) -> (f64, f64) {
+pub(crate) fn apply_otf<T: Pooled>(
+    block: &mut [Complex<T>],
+    h: &[Complex<T>],
+    adjoint: bool,
+) -> (f64, f64) {
     if adjoint {
         for (v, h) in block.iter_mut().zip(h) {
-            *v *= h.conj();
+            *v = *v * h.conj();
         }
     } else {
         for (v, h) in block.iter_mut().zip(h) {
-            *v *= *h;
+            *v = *v * *h;
         }
     }
     (0.0, 0.0)
@@ -336,12 +341,12 @@ pub(crate) fn apply_otf(block: &mut [Complex64], h: &[Complex64], adjoint: bool)
 
 /// The restoration problem on its working grid: planned FFT, PSF spectrum
 /// and the (extended or tapered) measured image.
-pub(crate) struct Problem {
+pub(crate) struct Problem<T: Pooled = f64> {
     /// The planned transforms of the working grid.
-    pub(crate) fft: Fft2,
+    pub(crate) fft: Fft2<T>,
     /// Transfer function of the unit-sum PSF, centre moved to index (0, 0)
     /// (shared by a prepared filter and its problems).
-    pub(crate) otf: std::sync::Arc<Otf>,
+    pub(crate) otf: std::sync::Arc<Otf<T>>,
     /// The measured image on the working grid, row-major.
     pub(crate) data: Vec<f64>,
     /// Shape of the input image (the crop of the working grid at (0, 0)).
@@ -379,36 +384,20 @@ impl Problem {
     ) -> Result<Self> {
         Self::build(measured, psf, boundary, buffers, store_otf, copy_data, None)
     }
+}
 
-    /// As [`Problem::with_otf`] with the OTF `shared`, made before by a
-    /// problem of the same shape, PSF and boundary (see [`Problem::otf`]).
-    pub(crate) fn with_shared_otf(
-        measured: &Array2<f64>,
-        psf: &Array2<f64>,
-        boundary: Boundary,
-        buffers: usize,
-        copy_data: bool,
-        shared: std::sync::Arc<Otf>,
-    ) -> Result<Self> {
-        Self::build(
-            measured,
-            psf,
-            boundary,
-            buffers,
-            true,
-            copy_data,
-            Some(shared),
-        )
-    }
-
-    fn build(
+impl<T: Pooled> Problem<T> {
+    /// As [`Problem::with_otf`] on a working grid whose transforms run in
+    /// precision `T`; with `shared`, the OTF made before by a problem of the
+    /// same shape, PSF and boundary is reused (not recomputed).
+    pub(crate) fn build(
         measured: &Array2<f64>,
         psf: &Array2<f64>,
         boundary: Boundary,
         buffers: usize,
         store_otf: bool,
         copy_data: bool,
-        shared: Option<std::sync::Arc<Otf>>,
+        shared: Option<std::sync::Arc<Otf<T>>>,
     ) -> Result<Self> {
         let borrow = !copy_data && boundary == Boundary::Periodic && measured.as_slice().is_some();
         if !borrow {
@@ -440,8 +429,9 @@ impl Problem {
         };
         let half = wc / 2 + 1;
         // complex half spectra (OTF, work, packed rows) plus real images
-        let bytes = 16.0 * (half * wr) as f64 * (2 + buffers) as f64
-            + 8.0 * (wr * wc) as f64 * (2 + buffers) as f64;
+        let bytes =
+            std::mem::size_of::<Complex<T>>() as f64 * (half * wr) as f64 * (2 + buffers) as f64
+                + 8.0 * (wr * wc) as f64 * (2 + buffers) as f64;
         if bytes / 1e9 > RESTORE_LIMIT_GB {
             return Err(Error::MemoryLimit {
                 what: format!("restoration on a {wr}×{wc} working grid"),
@@ -449,7 +439,7 @@ impl Problem {
                 limit_gb: RESTORE_LIMIT_GB,
             });
         }
-        let fft = Fft2::new(wr, wc);
+        let fft = Fft2::new_in(wr, wc);
         let otf = match shared {
             Some(o) => o,
             None => std::sync::Arc::new(Otf::new(&fft.plan, psf, total, store_otf)),
@@ -551,7 +541,7 @@ impl Problem {
     pub(crate) fn convolve(
         &mut self,
         x: &[f64],
-        spec: &mut [Complex64],
+        spec: &mut [Complex<T>],
         out: &mut [f64],
         adjoint: bool,
     ) {
@@ -602,7 +592,30 @@ impl Problem {
 /// # Errors
 /// As [`Deconvolver::restore`].
 pub fn convolve_periodic(image: &Array2<f64>, psf: &Array2<f64>) -> Result<Array2<f64>> {
-    let mut p = Problem::with_otf(image, psf, Boundary::Periodic, 1, false, false)?;
+    convolve_periodic_in(image, psf, Precision::F64)
+}
+
+/// [`convolve_periodic`] with the transforms in `precision` (image, PSF
+/// and result in `f64`; [`Precision::F32`] rounds the spectra to `f32`).
+///
+/// # Errors
+/// As [`Deconvolver::restore`].
+pub fn convolve_periodic_in(
+    image: &Array2<f64>,
+    psf: &Array2<f64>,
+    precision: Precision,
+) -> Result<Array2<f64>> {
+    match precision {
+        Precision::F64 => convolve_periodic_with::<f64>(image, psf),
+        Precision::F32 => convolve_periodic_with::<f32>(image, psf),
+    }
+}
+
+fn convolve_periodic_with<T: Pooled>(
+    image: &Array2<f64>,
+    psf: &Array2<f64>,
+) -> Result<Array2<f64>> {
+    let mut p = Problem::<T>::build(image, psf, Boundary::Periodic, 1, false, false, None)?;
     let mut spec = p.fft.work_spectrum();
     let (rows, cols) = image.dim();
     let mut out = vec![0.0; rows * cols];

@@ -25,8 +25,11 @@
 //! - The FFT plans and all buffers are made once; an iteration costs four
 //!   real 2D FFTs of the working grid.
 
-use super::{apply_otf, copy_row, rows_of, Boundary, Deconvolver, Problem, RestoreReport};
+use super::{
+    apply_otf, copy_row, rows_of, Boundary, Deconvolver, Precision, Problem, RestoreReport,
+};
 use crate::error::{Error, Result};
+use crate::fft::real2::Pooled;
 use ndarray::Array2;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -51,6 +54,9 @@ pub struct RichardsonLucy {
     /// The I-divergence is recorded at iterates `0, k, 2k, …` and at the
     /// last one, `k` = this stride (≥ 1; 1 records every iterate).
     pub objective_every: usize,
+    /// Width of the transform buffers ([`Precision::F32`]: FFTs and spectrum
+    /// products in `f32`; the estimate, the ratios and every sum in `f64`).
+    pub precision: Precision,
 }
 
 impl RichardsonLucy {
@@ -61,7 +67,14 @@ impl RichardsonLucy {
             tolerance: None,
             boundary: Boundary::Periodic,
             objective_every: DEFAULT_OBJECTIVE_EVERY,
+            precision: Precision::F64,
         }
+    }
+
+    /// The same settings with transforms in another precision.
+    pub fn precision(mut self, precision: Precision) -> Self {
+        self.precision = precision;
+        self
     }
 
     /// The same settings recording the I-divergence every `k`-th iterate
@@ -152,7 +165,24 @@ impl Deconvolver for RichardsonLucy {
     ) -> Result<(Array2<f64>, RestoreReport)> {
         let start = Instant::now();
         self.validate(psf)?;
-        let mut problem = Problem::new(measured, psf, self.boundary, 4)?;
+        let b = self.boundary;
+        match self.precision {
+            Precision::F64 => self.run(Problem::new(measured, psf, b, 4)?, start),
+            Precision::F32 => self.run(
+                Problem::<f32>::build(measured, psf, b, 4, true, true, None)?,
+                start,
+            ),
+        }
+    }
+}
+
+impl RichardsonLucy {
+    /// The iterations on a built problem of precision `T`.
+    fn run<T: Pooled>(
+        &self,
+        mut problem: Problem<T>,
+        start: Instant,
+    ) -> Result<(Array2<f64>, RestoreReport)> {
         problem.data.par_iter_mut().for_each(|v| *v = v.max(0.0));
         let n = problem.data.len();
         let (rows, cols) = (problem.fft.rows(), problem.fft.cols());

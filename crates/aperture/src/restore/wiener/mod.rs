@@ -48,10 +48,14 @@ mod prepared;
 
 pub use prepared::PreparedWiener;
 
-use super::{check_array, check_array_fast, Boundary, Deconvolver, Fft2, Problem, RestoreReport};
+use super::{
+    check_array, check_array_fast, Boundary, Deconvolver, Fft2, Precision, Problem, RestoreReport,
+};
 use crate::error::{require_finite, Error, Result};
+use crate::fft::real2::{narrow_c, widen_c, Pooled};
 use crate::noise::NoiseModel;
 use ndarray::Array2;
+use num_complex::Complex;
 use num_complex::Complex64;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -97,7 +101,10 @@ impl PowerLaw {
 /// of width `1/min(rows, cols)` indexed by `round(f/df)`; returns
 /// `(mean frequency, mean value, count)` per ring, counts including the
 /// mirrored half.
-fn ring_average<F: Fn(usize, usize) -> f64 + Sync>(fft: &Fft2, value: F) -> Vec<(f64, f64, f64)> {
+fn ring_average<T: Pooled, F: Fn(usize, usize) -> f64 + Sync>(
+    fft: &Fft2<T>,
+    value: F,
+) -> Vec<(f64, f64, f64)> {
     let df = 1.0 / fft.rows().min(fft.cols()) as f64;
     let rings = (0.5f64.sqrt() / df).ceil() as usize + 2;
     let rows = fft.rows();
@@ -142,7 +149,7 @@ fn ring_average<F: Fn(usize, usize) -> f64 + Sync>(fft: &Fft2, value: F) -> Vec<
 
 /// Hann-windowed, mean-removed periodogram `|DFT(w·(x − x̄))|²/Σw²` of a
 /// row-major image on `fft`'s grid, ring-averaged.
-fn windowed_rings(fft: &mut Fft2, data: &[f64]) -> Vec<(f64, f64, f64)> {
+fn windowed_rings<T: Pooled>(fft: &mut Fft2<T>, data: &[f64]) -> Vec<(f64, f64, f64)> {
     let (rows, cols) = (fft.rows(), fft.cols());
     let hann = |n: usize| -> Vec<f64> {
         (0..n)
@@ -167,7 +174,7 @@ fn windowed_rings(fft: &mut Fft2, data: &[f64]) -> Vec<(f64, f64, f64)> {
     let mut spec = fft.spectrum();
     fft.forward(&windowed, &mut spec);
     let inv = 1.0 / sw2;
-    ring_average(fft, |kx, ky| spec[kx * rows + ky].norm_sqr() * inv)
+    ring_average(fft, |kx, ky| widen_c(spec[kx * rows + ky]).norm_sqr() * inv)
 }
 
 impl RadialSpectrum {
@@ -355,6 +362,11 @@ pub struct Wiener {
     pub noise: NoiseLevel,
     /// Edge handling.
     pub boundary: Boundary,
+    /// Width of the transform buffers: [`Precision::F32`] runs the FFTs and
+    /// the spectrum products in `f32` (images in and out, the gain and the
+    /// residual sums stay `f64`); restored PSNR within 0.01 dB of `f64` on
+    /// the acceptance cases (tests/precision_f32.rs).
+    pub precision: Precision,
 }
 
 impl Wiener {
@@ -364,6 +376,7 @@ impl Wiener {
             prior,
             noise,
             boundary: Boundary::Periodic,
+            precision: Precision::F64,
         }
     }
 
@@ -375,6 +388,12 @@ impl Wiener {
     /// The same filter with another boundary treatment.
     pub fn boundary(mut self, boundary: Boundary) -> Self {
         self.boundary = boundary;
+        self
+    }
+
+    /// The same filter with transforms in another precision.
+    pub fn precision(mut self, precision: Precision) -> Self {
+        self.precision = precision;
         self
     }
 
@@ -395,13 +414,15 @@ impl Wiener {
 }
 
 /// The power law fitted from the measured data of `problem` (module doc).
-fn fit_from_measured(problem: &mut Problem, noise_var: f64) -> Result<PowerLaw> {
+fn fit_from_measured<T: Pooled>(problem: &mut Problem<T>, noise_var: f64) -> Result<PowerLaw> {
     let data = std::mem::take(&mut problem.data);
     let measured = windowed_rings(&mut problem.fft, &data);
     problem.data = data;
     let rows = problem.fft.rows();
     let otf = problem.otf.stored();
-    let mtf2 = ring_average(&problem.fft, |kx, ky| otf[kx * rows + ky].norm_sqr());
+    let mtf2 = ring_average(&problem.fft, |kx, ky| {
+        widen_c(otf[kx * rows + ky]).norm_sqr()
+    });
     let df = 1.0 / problem.fft.rows().min(problem.fft.cols()) as f64;
     let points: Vec<(f64, f64)> = measured
         .iter()
@@ -444,9 +465,18 @@ impl Deconvolver for Wiener {
         self.validate()?;
         // the fitted prior needs the stored OTF; the other filters apply it
         // once, computing its columns on the fly
-        let store_otf = matches!(self.prior, SignalPrior::FitPowerLaw);
-        let problem = Problem::with_otf(measured, psf, self.boundary, 2, store_otf, store_otf)?;
-        self.restore_problem(problem, measured, None, start)
+        let store = matches!(self.prior, SignalPrior::FitPowerLaw);
+        let b = self.boundary;
+        match self.precision {
+            Precision::F64 => {
+                let problem = Problem::with_otf(measured, psf, b, 2, store, store)?;
+                self.restore_problem(problem, measured, None, start)
+            }
+            Precision::F32 => {
+                let problem = Problem::<f32>::build(measured, psf, b, 2, store, store, None)?;
+                self.restore_problem(problem, measured, None, start)
+            }
+        }
     }
 }
 
@@ -473,9 +503,9 @@ impl Wiener {
 
     /// The filter on a built problem; `signal_grid` holds the prior on the
     /// spectrum grid when prepared.
-    fn restore_problem(
+    fn restore_problem<T: Pooled>(
         &self,
-        mut problem: Problem,
+        mut problem: Problem<T>,
         measured: &Array2<f64>,
         signal_grid: Option<&[f64]>,
         start: Instant,
@@ -624,16 +654,23 @@ impl Gains<'_> {
 
     /// `Y ← W·Y` over a block of spectrum columns starting at `k0`, and the
     /// block's residual sums `(Σ w·miss²·|Y|², Σ w·|Y|²)`.
-    fn apply(&self, k0: usize, block: &mut [Complex64], hblock: &[Complex64]) -> (f64, f64) {
+    fn apply<T: Pooled>(
+        &self,
+        k0: usize,
+        block: &mut [Complex<T>],
+        hblock: &[Complex<T>],
+    ) -> (f64, f64) {
         let rows = self.rows;
         let (mut num, mut den) = (0.0, 0.0);
         for (dk, (col, hcol)) in block.chunks_mut(rows).zip(hblock.chunks(rows)).enumerate() {
             let kx = k0 + dk;
             let w = self.weight(kx);
             for (ky, (y, h)) in col.iter_mut().zip(hcol).enumerate() {
-                let y2 = y.norm_sqr();
-                let (gain, miss) = self.gain(*h, kx, ky);
-                *y *= gain;
+                // in f64 whatever the buffers' width (identities for f64)
+                let yw = widen_c(*y);
+                let y2 = yw.norm_sqr();
+                let (gain, miss) = self.gain(widen_c(*h), kx, ky);
+                *y = narrow_c(yw * gain);
                 num += w * miss * miss * y2;
                 den += w * y2;
             }

@@ -8,11 +8,13 @@
 //! ([`Wiener::prepare_for_scene`]) and reused for every frame of it; the
 //! result on the reference frame is bit for bit that of [`Wiener::restore`].
 
-use super::{fit_from_measured, PowerLaw, SignalPrior, Wiener};
+use super::{fit_from_measured, NoiseLevel, PowerLaw, SignalPrior, Wiener};
 use crate::error::{Error, Result};
-use crate::restore::{Fft2, Problem, RestoreReport};
+use crate::fft::real2::Pooled;
+use crate::restore::{Fft2, Otf, Precision, Problem, RestoreReport};
 use ndarray::Array2;
 use rayon::prelude::*;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// A [`Wiener`] filter made once for one PSF and one image shape and
@@ -28,12 +30,19 @@ pub struct PreparedWiener {
     wiener: Wiener,
     psf: Array2<f64>,
     shape: (usize, usize),
-    otf: std::sync::Arc<crate::restore::Otf>,
+    otf: SharedOtf,
     /// Signal density at every half-spectrum sample (`kx·rows + ky`), for
     /// the spectrum and power-law priors.
     signal: Option<Vec<f64>>,
     /// The power law fitted once per scene ([`Wiener::prepare_for_scene`]).
     fitted: Option<PowerLaw>,
+}
+
+/// The stored transfer function, in the filter's precision.
+#[derive(Clone)]
+enum SharedOtf {
+    F64(Arc<Otf<f64>>),
+    F32(Arc<Otf<f32>>),
 }
 
 impl Wiener {
@@ -44,19 +53,10 @@ impl Wiener {
     pub fn prepare(&self, psf: &Array2<f64>, shape: (usize, usize)) -> Result<PreparedWiener> {
         self.validate()?;
         let probe = Array2::<f64>::zeros(shape);
-        let problem = Problem::with_otf(&probe, psf, self.boundary, 2, true, true)?;
-        let signal = match &self.prior {
-            SignalPrior::Spectrum(_) | SignalPrior::PowerLaw(_) => Some(self.signal_grid(&problem.fft)),
-            _ => None,
-        };
-        Ok(PreparedWiener {
-            wiener: self.clone(),
-            psf: psf.clone(),
-            shape,
-            otf: problem.otf,
-            signal,
-            fitted: None,
-        })
+        match self.precision {
+            Precision::F64 => self.prepare_in::<f64>(psf, &probe, false, SharedOtf::F64),
+            Precision::F32 => self.prepare_in::<f32>(psf, &probe, false, SharedOtf::F32),
+        }
     }
 
     /// This filter prepared for `psf` and the frames of one scene, with a
@@ -81,27 +81,52 @@ impl Wiener {
             return self.prepare(psf, reference.dim());
         }
         self.validate()?;
-        let mut problem = Problem::with_otf(reference, psf, self.boundary, 2, true, true)?;
-        let law = fit_from_measured(&mut problem, self.noise_variance(reference))?;
-        let wiener = Wiener {
-            prior: SignalPrior::PowerLaw(law),
-            ..self.clone()
+        match self.precision {
+            Precision::F64 => self.prepare_in::<f64>(psf, reference, true, SharedOtf::F64),
+            Precision::F32 => self.prepare_in::<f32>(psf, reference, true, SharedOtf::F32),
+        }
+    }
+
+    /// The prepared filter on a working grid of precision `T`; with `fit`,
+    /// the prior is fitted from `image` (else `image` only gives the shape).
+    fn prepare_in<T: Pooled>(
+        &self,
+        psf: &Array2<f64>,
+        image: &Array2<f64>,
+        fit: bool,
+        wrap: fn(Arc<Otf<T>>) -> SharedOtf,
+    ) -> Result<PreparedWiener> {
+        let mut problem = Problem::<T>::build(image, psf, self.boundary, 2, true, true, None)?;
+        let (wiener, fitted) = if fit {
+            let law = fit_from_measured(&mut problem, self.noise_variance(image))?;
+            let w = Wiener {
+                prior: SignalPrior::PowerLaw(law),
+                ..self.clone()
+            };
+            (w, Some(law))
+        } else {
+            (self.clone(), None)
         };
-        let signal = Some(wiener.signal_grid(&problem.fft));
+        let signal = match &wiener.prior {
+            SignalPrior::Spectrum(_) | SignalPrior::PowerLaw(_) => {
+                Some(wiener.signal_grid(&problem.fft))
+            }
+            _ => None,
+        };
         Ok(PreparedWiener {
             wiener,
             psf: psf.clone(),
-            shape: reference.dim(),
-            otf: problem.otf,
+            shape: image.dim(),
+            otf: wrap(problem.otf),
             signal,
-            fitted: Some(law),
+            fitted,
         })
     }
 
     /// The prior's signal density at every half-spectrum sample of `fft`
     /// (`kx·rows + ky`), at the radial frequency `√(fx² + fy²)` of
     /// [`Fft2::freq`] (the frequency the unprepared gain evaluates).
-    fn signal_grid(&self, fft: &Fft2) -> Vec<f64> {
+    fn signal_grid<T: Pooled>(&self, fft: &Fft2<T>) -> Vec<f64> {
         let rows = fft.rows();
         let mut grid = vec![0.0; rows * fft.half()];
         grid.par_chunks_mut(rows).enumerate().for_each(|(kx, col)| {
@@ -160,9 +185,19 @@ impl PreparedWiener {
         }
         let w = &self.wiener;
         let fit = matches!(w.prior, SignalPrior::FitPowerLaw);
-        let problem =
-            Problem::with_shared_otf(measured, &self.psf, w.boundary, 2, fit, self.otf.clone())?;
-        w.restore_problem(problem, measured, self.signal.as_deref(), start)
+        let (psf, b, signal) = (&self.psf, w.boundary, self.signal.as_deref());
+        match &self.otf {
+            SharedOtf::F64(otf) => {
+                let shared = Some(otf.clone());
+                let problem = Problem::<f64>::build(measured, psf, b, 2, true, fit, shared)?;
+                w.restore_problem(problem, measured, signal, start)
+            }
+            SharedOtf::F32(otf) => {
+                let shared = Some(otf.clone());
+                let problem = Problem::<f32>::build(measured, psf, b, 2, true, fit, shared)?;
+                w.restore_problem(problem, measured, signal, start)
+            }
+        }
     }
 }
 
@@ -237,7 +272,11 @@ mod tests {
                 let (f, _) = fixed.restore(&other, &psf).unwrap();
                 assert_eq!(bits(&c), bits(&f), "{noise:?} {boundary:?}");
                 let (refit, _) = w.restore(&other, &psf).unwrap();
-                assert_ne!(bits(&c), bits(&refit), "the other frame refits to another law");
+                assert_ne!(
+                    bits(&c),
+                    bits(&refit),
+                    "the other frame refits to another law"
+                );
             }
         }
         // other priors: the same as prepare for the reference's shape
@@ -251,7 +290,10 @@ mod tests {
         // a reference with nothing to fit is a named error
         let constant = Array2::from_elem(shape, 0.5);
         let fit = Wiener::new(SignalPrior::FitPowerLaw, NoiseLevel::Variance(1e-6));
-        let err = fit.prepare_for_scene(&psf, &constant).unwrap_err();
+        let err = match fit.prepare_for_scene(&psf, &constant) {
+            Ok(_) => panic!("a constant reference has no spectrum to fit"),
+            Err(e) => e,
+        };
         assert!(err.to_string().contains("wiener.prior"), "{err}");
     }
 }
