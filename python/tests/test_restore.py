@@ -96,3 +96,28 @@ def test_inputs_are_not_modified_and_other_dtypes_are_accepted(camera):
     assert out.dtype == np.float64 and out.shape == img32.shape
     np.testing.assert_array_equal(img32, before)
     np.testing.assert_allclose(out, aperture.richardson_lucy(img32.astype(np.float64), psf.astype(np.float64), num_iter=3), rtol=1e-6)
+
+
+def test_f32_precision_restores_within_001_db_and_bad_values_are_named(camera):
+    # the f32 transform path of convolve, wiener and richardson_lucy: float64
+    # images in and out, PSNR within 0.01 dB of f64 (Rust: precision_restore_f32.rs)
+    psf = gaussian_psf()
+    b64 = aperture.convolve(camera, psf)
+    b32 = aperture.convolve(camera, psf, precision="f32")
+    assert b32.dtype == np.float64
+    assert 1e-12 < np.abs(b32 - b64).max() / b64.max() < 1e-6
+
+    def psnr(x):
+        return 10 * np.log10(1.0 / np.mean((x - camera) ** 2))
+
+    for call in (
+        lambda p: aperture.wiener(b64, psf, 1e-3, prior="flat", precision=p),
+        lambda p: aperture.wiener(b64, psf, noise_sigma=1e-3, precision=p),
+        lambda p: aperture.richardson_lucy(b64, psf, num_iter=10, precision=p),
+    ):
+        r64, r32 = call("f64"), call("f32")
+        assert r32.dtype == np.float64
+        assert np.abs(r32 - r64).max() > 1e-12  # the f32 path was really taken
+        assert abs(psnr(r32) - psnr(r64)) < 0.01
+    with pytest.raises(ValueError, match="precision"):
+        aperture.wiener(b64, psf, 1e-3, prior="flat", precision="f16")
