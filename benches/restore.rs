@@ -93,7 +93,9 @@ fn wiener(g: &mut BenchmarkGroup<'_, WallTime>, psf: &Array2<f64>) {
         b.iter(|| black_box(prior.restore(black_box(&measured), psf).unwrap()))
     });
     // the prior fitted once per scene (not timed), one frame restored with it
-    let cached = prior.prepare_for_scene(psf, &measured).expect("scene prior");
+    let cached = prior
+        .prepare_for_scene(psf, &measured)
+        .expect("scene prior");
     g.bench_function("wiener_prior_2048_cached", |b| {
         b.iter(|| black_box(cached.restore(black_box(&measured)).unwrap()))
     });
