@@ -23,6 +23,11 @@
 //!   of one size do not page-fault fresh memory in every call. The pool
 //!   keeps at most [`POOL_LIMIT_BYTES`] (buffers of at least
 //!   [`POOL_MIN_BYTES`]); [`release_buffers`] empties it.
+//! - Precision: the buffers (row spectra, half spectra, scratch) are
+//!   `Complex<T>` for `T` = `f64` (the default type of every type here) or
+//!   `f32` ([`Pooled`], one pool per precision); the real samples read and
+//!   written are `f64` in both, rounded once into the buffers and widened
+//!   once out of them, and the sums the callers take stay `f64`.
 
 pub(crate) use super::plan;
 use super::{plan_in, Real};

@@ -28,6 +28,10 @@
 //!   half of a real signal's spectrum follows from Hermitian symmetry), work
 //!   on the half spectrum `kx = 0..=cols/2`, run rows in parallel with rayon
 //!   and keep their plans and buffers across iterations.
+//! - Precision: [`Wiener::precision`], [`RichardsonLucy::precision`] and
+//!   [`convolve_periodic_in`] run the transforms and the spectrum products in
+//!   `f32` ([`Precision::F32`]) or `f64` (the default, every golden result);
+//!   images in and out, gains, estimates and every sum stay `f64`.
 //!
 //! ## Example
 //! ```
