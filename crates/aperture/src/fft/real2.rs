@@ -452,7 +452,9 @@ impl<T: Pooled> RealFft2<T> {
     }
 
     /// Runs `body(scratch, k0, block)` over blocks of [`TILE`] columns of
-    /// `spec` (a half spectrum) in parallel and sums what it returns.
+    /// `spec` (a half spectrum) in parallel and sums what it returns, the
+    /// blocks' sums added in block order (so the total does not depend on
+    /// the thread count or on work stealing).
     pub(crate) fn column_blocks<S, I, B>(
         &self,
         spec: &mut [Complex<T>],
@@ -467,7 +469,9 @@ impl<T: Pooled> RealFft2<T> {
         spec.par_chunks_mut(TILE * self.rows)
             .enumerate()
             .map_init(init, |s, (b, block)| body(s, b * TILE, block))
-            .reduce(|| (0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1))
+            .collect::<Vec<_>>()
+            .into_iter()
+            .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1))
     }
 
     /// Inverse row pass: `spec` is a half spectrum whose columns are

@@ -75,6 +75,12 @@ use crate::error::{Error, Result};
 pub(crate) use crate::fft::real2::Rfft2 as Fft2;
 use crate::fft::real2::{Pooled, RealFft2, RowSpectra, WorkBuf, TILE};
 pub use crate::fft::Precision;
+
+/// Samples per block of the parallel sums over images: fixed, and the
+/// blocks' sums added in block order, so every sum is the same whatever the
+/// thread count or work stealing (rayon's `sum`/`reduce` associate as the
+/// work happens to split).
+pub(crate) const ORDERED_BLOCK: usize = 4096;
 use ndarray::Array2;
 use num_complex::Complex;
 use rayon::prelude::*;
@@ -174,9 +180,12 @@ impl<T: Pooled> Fft2<T> {
     pub(crate) fn energy<F: Fn(usize, usize) -> f64 + Sync>(&self, value_sq: F) -> f64 {
         let rows = self.rows();
         let n = (self.rows() * self.cols()) as f64;
+        // one term per column, added in column order (independent of threads)
         (0..self.half())
             .into_par_iter()
             .map(|kx| self.weight(kx) * (0..rows).map(|ky| value_sq(kx, ky)).sum::<f64>())
+            .collect::<Vec<f64>>()
+            .iter()
             .sum::<f64>()
             / n
     }
@@ -576,11 +585,18 @@ impl<T: Pooled> Problem<T> {
 
     /// `‖h ⊛ x − y‖₂ / ‖y‖₂` on the working grid given `h ⊛ x`.
     pub(crate) fn relative_residual(&self, hx: &[f64]) -> f64 {
+        // fixed blocks whose sums are added in order (independent of threads)
         let (num, den) = hx
-            .par_iter()
-            .zip(self.data.par_iter())
-            .map(|(a, y)| ((a - y) * (a - y), y * y))
-            .reduce(|| (0.0, 0.0), |p, q| (p.0 + q.0, p.1 + q.1));
+            .par_chunks(ORDERED_BLOCK)
+            .zip(self.data.par_chunks(ORDERED_BLOCK))
+            .map(|(a, y)| {
+                a.iter().zip(y).fold((0.0, 0.0), |s, (a, y)| {
+                    (s.0 + (a - y) * (a - y), s.1 + y * y)
+                })
+            })
+            .collect::<Vec<_>>()
+            .into_iter()
+            .fold((0.0, 0.0), |p, q| (p.0 + q.0, p.1 + q.1));
         if den > 0.0 {
             (num / den).sqrt()
         } else {

@@ -99,7 +99,8 @@ impl TotalVariation {
     }
 }
 
-/// Isotropic total variation with periodic forward differences.
+/// Isotropic total variation with periodic forward differences (row sums
+/// added in row order, the same for any thread count).
 fn total_variation(x: &[f64], rows: usize, cols: usize) -> f64 {
     x.par_chunks(cols)
         .enumerate()
@@ -113,6 +114,8 @@ fn total_variation(x: &[f64], rows: usize, cols: usize) -> f64 {
                 })
                 .sum::<f64>()
         })
+        .collect::<Vec<f64>>()
+        .iter()
         .sum()
 }
 

@@ -97,6 +97,9 @@ impl PowerLaw {
     }
 }
 
+/// Columns of the half spectrum per block of [`ring_average`]'s sums.
+const RING_BLOCK: usize = 16;
+
 /// Ring averages of a function of the half spectrum on `fft`'s grid: rings
 /// of width `1/min(rows, cols)` indexed by `round(f/df)`; returns
 /// `(mean frequency, mean value, count)` per ring, counts including the
@@ -108,11 +111,14 @@ fn ring_average<T: Pooled, F: Fn(usize, usize) -> f64 + Sync>(
     let df = 1.0 / fft.rows().min(fft.cols()) as f64;
     let rings = (0.5f64.sqrt() / df).ceil() as usize + 2;
     let rows = fft.rows();
-    (0..fft.half())
+    // ring sums per fixed block of columns, then the blocks added in order:
+    // the same association for any thread count
+    let half = fft.half();
+    let per_block: Vec<Vec<(f64, f64, f64)>> = (0..half.div_ceil(RING_BLOCK))
         .into_par_iter()
-        .fold(
-            || vec![(0.0, 0.0, 0.0); rings],
-            |mut acc, kx| {
+        .map(|b| {
+            let mut acc = vec![(0.0, 0.0, 0.0); rings];
+            for kx in b * RING_BLOCK..((b + 1) * RING_BLOCK).min(half) {
                 let w = fft.weight(kx);
                 for ky in 0..rows {
                     let (fx, fy) = fft.freq(kx, ky);
@@ -122,20 +128,19 @@ fn ring_average<T: Pooled, F: Fn(usize, usize) -> f64 + Sync>(
                     acc[k].1 += w * value(kx, ky);
                     acc[k].2 += w;
                 }
-                acc
-            },
-        )
-        .reduce(
-            || vec![(0.0, 0.0, 0.0); rings],
-            |mut a, b| {
-                for (x, y) in a.iter_mut().zip(b) {
-                    x.0 += y.0;
-                    x.1 += y.1;
-                    x.2 += y.2;
-                }
-                a
-            },
-        )
+            }
+            acc
+        })
+        .collect();
+    let mut total = vec![(0.0, 0.0, 0.0); rings];
+    for col in per_block {
+        for (x, y) in total.iter_mut().zip(col) {
+            x.0 += y.0;
+            x.1 += y.1;
+            x.2 += y.2;
+        }
+    }
+    total
         .into_iter()
         .map(|(f, v, n)| {
             if n > 0.0 {
