@@ -4,10 +4,13 @@
 //! normalisation (and MTF for W2/W3) are.
 
 use aperture::fft::Precision;
-use aperture::propagation::fft2::{fft_rows, transpose_into};
+use aperture::propagation::fft2::{
+    fft_rows, fill_transposed_modulated, map_rows, pack_row_pairs, transpose_into,
+    transpose_map_mirror, transpose_unpack_pairs,
+};
 use aperture::propagation::FocusPlan;
 use aperture::psf::PsfEngine;
-use aperture::pupil::sampling::padded_size;
+use aperture::pupil::sampling::{max_phase_step_waves, padded_size};
 use aperture::pupil::{Aperture, PhaseTerm, Pupil};
 use aperture::through_focus::{linspace, plane_psf_mtf};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -124,6 +127,103 @@ fn w2_floor(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTi
     });
 }
 
+/// One W2 plane (W20 = 1 wave, f64, one core), stage by stage through the
+/// unfused building blocks (`w2_stage_*`), beside the whole plane unfused
+/// and fused: where the time of `w2_through_focus_41x256` goes.
+fn w2_stages(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) {
+    let (n, w20) = (256usize, 1.0);
+    let m = padded_size(n, 2.0);
+    let (h, o) = (m / 2 + 1, (m - n) / 2);
+    let pupil = Pupil::circle();
+    let sampled = pupil.sample(n, 0.01);
+    let plan = FocusPlan::new(n, m).unwrap();
+    let engine = PsfEngine::with_plan(&sampled, plan.clone(), 2.0, LAMBDA, FNUM);
+    let fft = aperture::fft::plan(m, false);
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let mut base = vec![Complex64::default(); n * n];
+    sampled.field_into(1.0, 0.0, &mut base);
+    let e: Vec<Complex64> = sampled
+        .coords
+        .iter()
+        .map(|c| Complex64::from_polar(1.0, two_pi * w20 * c * c))
+        .collect();
+    let mut field = vec![Complex64::default(); n * n];
+    let mut cols = vec![Complex64::default(); n * m];
+    let mut spec = vec![Complex64::default(); m * m];
+    let mut psf = vec![0.0; m * m];
+    let mut mtf = vec![0.0; m * m];
+    g.bench_function("w2_stage_sample_and_engine", |b| {
+        b.iter(|| {
+            let s = pupil.sample(n, 0.01);
+            black_box(PsfEngine::with_plan(&s, plan.clone(), 2.0, LAMBDA, FNUM).grid());
+        })
+    });
+    g.bench_function("w2_stage_workspace", |b| {
+        b.iter(|| black_box(plan.workspace().field.len()))
+    });
+    g.bench_function("w2_stage_phase_check", |b| {
+        b.iter(|| black_box(max_phase_step_waves(&sampled, 1.0, w20)))
+    });
+    g.bench_function("w2_stage_field_and_sum", |b| {
+        b.iter(|| {
+            for i in 0..n {
+                for j in 0..n {
+                    field[i * n + j] = base[i * n + j] * (e[j] * e[i]);
+                }
+            }
+            black_box(field.iter().sum::<Complex64>());
+        })
+    });
+    g.bench_function("w2_stage_fill_columns", |b| {
+        b.iter(|| fill_transposed_modulated(&field, n, &mut cols, m, o, false))
+    });
+    g.bench_function("w2_stage_fft_columns", |b| {
+        b.iter(|| fft_rows(&mut cols, m, &fft, false))
+    });
+    g.bench_function("w2_stage_transpose_zero_fill", |b| {
+        b.iter(|| transpose_into(&cols, n, m, &mut spec, m, o, false))
+    });
+    g.bench_function("w2_stage_fft_rows", |b| {
+        b.iter(|| fft_rows(&mut spec, m, &fft, false))
+    });
+    g.bench_function("w2_stage_abs2", |b| {
+        b.iter(|| map_rows(&spec, &mut psf, m, |c| 0.5 * c.norm_sqr(), false))
+    });
+    let mut packed = vec![Complex64::default(); (m / 2) * m];
+    g.bench_function("w2_stage_mtf_pack", |b| {
+        b.iter(|| pack_row_pairs(&psf, m, &mut packed, false))
+    });
+    g.bench_function("w2_stage_mtf_fft_rows", |b| {
+        b.iter(|| fft_rows(&mut packed, m, &fft, false))
+    });
+    g.bench_function("w2_stage_mtf_unpack_transpose", |b| {
+        b.iter(|| transpose_unpack_pairs(&packed, m, &mut spec[..h * m], m, 0, false))
+    });
+    g.bench_function("w2_stage_mtf_fft_columns", |b| {
+        b.iter(|| fft_rows(&mut spec[..h * m], m, &fft, false))
+    });
+    g.bench_function("w2_stage_mtf_abs_transpose_mirror", |b| {
+        b.iter(|| transpose_map_mirror(&spec[..h * m], h, m, &mut mtf, |c| c.norm_sqr().sqrt(), false))
+    });
+    let mut work = plan.workspace();
+    g.bench_function("w2_stage_plane_unfused", |b| {
+        b.iter(|| {
+            black_box(max_phase_step_waves(&sampled, 1.0, w20));
+            for i in 0..n {
+                for j in 0..n {
+                    field[i * n + j] = base[i * n + j] * (e[j] * e[i]);
+                }
+            }
+            black_box(field.iter().sum::<Complex64>());
+            plan.intensity(&field, 0.5, &mut work, &mut psf, false);
+            plan.mtf_real(&psf, &mut work, &mut mtf, false);
+        })
+    });
+    g.bench_function("w2_stage_plane_fused", |b| {
+        b.iter(|| black_box(plane_psf_mtf(&engine, w20, &mut work, &mut psf, &mut mtf, false).unwrap()))
+    });
+}
+
 /// W4: the bare 2D complex FFT (rows, transpose, rows), both cores.
 fn w4(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) {
     for m in [512usize, 1024, 2048] {
@@ -174,6 +274,7 @@ fn optics(c: &mut Criterion) {
         Precision::F64,
     );
     w2_floor(&mut g);
+    w2_stages(&mut g);
     w4(&mut g);
     g.finish();
 }

@@ -16,7 +16,7 @@ use crate::error::Result;
 use crate::fft::Precision;
 use crate::grid::{Grid, Plane};
 use crate::propagation::mft::Mft;
-use crate::propagation::{FocusPlan, FocusWork};
+use crate::propagation::{FocusPlan, FocusWork, SeparableField};
 use crate::pupil::sampling::{
     check_phase_sampling, diffraction_tail_fraction, fft_image_sample_m, max_phase_step_waves,
     padded_size, undersampled,
@@ -47,7 +47,11 @@ pub struct Psf {
 
 /// Strehl ratio `|Σ A·e^{i2πW}|²/(Σ A)²` of a sampled pupil field.
 pub fn strehl_of_field(field: &[Complex64], amplitude_sum: f64) -> f64 {
-    let s: Complex64 = field.iter().sum();
+    strehl_of_sum(field.iter().sum(), amplitude_sum)
+}
+
+/// Strehl ratio `|s|²/(Σ A)²` from the field sum `s = Σ A·e^{i2πW}`.
+pub fn strehl_of_sum(s: Complex64, amplitude_sum: f64) -> f64 {
     if amplitude_sum > 0.0 {
         s.norm_sqr() / (amplitude_sum * amplitude_sum)
     } else {
@@ -81,6 +85,23 @@ pub struct PsfEngine<'a> {
     tail: f64,
     /// `A·exp(i2πW)` at phase scale 1, made on first use and reused by every plane.
     base_field: std::sync::OnceLock<Vec<Complex64>>,
+    /// `(Σ|A|², Σ A)`, made on first use.
+    sums: std::sync::OnceLock<(f64, f64)>,
+    /// The phase-step bound of [`PsfEngine::resolved_by_bound`], made on first use.
+    step_bound: std::sync::OnceLock<StepBound>,
+}
+
+/// What bounds the largest phase step of `scale·W + w20·ρ²` between
+/// neighbouring samples without a scan: by the triangle inequality it is at
+/// most `|scale|·s_W + |w20|·s_ρ²` (`s_W` the largest step of `W` between
+/// transmitting neighbours, `s_ρ²` that of `x²` between any neighbours), up to
+/// the rounding of the phase values, a few ulp of `|scale|·max|W| + 2|w20|·max x²`.
+#[derive(Debug, Clone, Copy)]
+struct StepBound {
+    step_w: f64,
+    max_w: f64,
+    step_r2: f64,
+    max_r2: f64,
 }
 
 impl<'a> PsfEngine<'a> {
@@ -127,40 +148,50 @@ impl<'a> PsfEngine<'a> {
             padding: q,
             tail: diffraction_tail_fraction(pupil, 0.5 * n as f64),
             base_field: std::sync::OnceLock::new(),
+            sums: std::sync::OnceLock::new(),
+            step_bound: std::sync::OnceLock::new(),
         }
     }
 
-    /// The pupil field with phase scale `scale` and extra defocus `w20`. At
-    /// scale 1 the defocus factor is separable, `exp(i2πW20(x²+y²)) = e(x)·e(y)`,
-    /// so a plane costs two complex products per sample instead of a sincos.
-    fn field_into(&self, scale: f64, w20: f64, out: &mut [Complex64]) {
-        use rayon::prelude::*;
-        if scale != 1.0 {
-            self.pupil.field_into(scale, w20, out);
-            return;
-        }
-        let n = self.pupil.n();
-        let two_pi = 2.0 * std::f64::consts::PI;
-        let e: Vec<Complex64> = self
-            .pupil
-            .coords
-            .iter()
-            .map(|c| Complex64::from_polar(1.0, two_pi * w20 * c * c))
-            .collect();
-        let base_field = self.base_field.get_or_init(|| {
+    /// `A·exp(i2πW)` at phase scale 1 (made once).
+    fn base_field(&self) -> &[Complex64] {
+        self.base_field.get_or_init(|| {
+            let n = self.pupil.n();
             let mut f = vec![Complex64::default(); n * n];
             self.pupil.field_into(1.0, 0.0, &mut f);
             f
+        })
+    }
+
+    /// The separable defocus factor `e_j = exp(i2πW20·c_j²)`: at scale 1,
+    /// `exp(i2πW20(x²+y²)) = e(x)·e(y)`, so a plane costs two complex
+    /// products per sample instead of a sincos.
+    fn defocus_factors(&self, w20: f64) -> Vec<Complex64> {
+        let two_pi = 2.0 * std::f64::consts::PI;
+        let c = &self.pupil.coords;
+        c.iter()
+            .map(|c| Complex64::from_polar(1.0, two_pi * w20 * c * c))
+            .collect()
+    }
+
+    /// True when the bound of [`StepBound`] proves every phase step ≤ 0.5
+    /// wave, so the scan of [`max_phase_step_waves`] would pass; false means
+    /// "scan" (also for non-finite inputs, whose comparisons fail).
+    fn resolved_by_bound(&self, scale: f64, w20: f64) -> bool {
+        let b = self.step_bound.get_or_init(|| {
+            let w = self.pupil.phase_waves.iter();
+            let c2: Vec<f64> = self.pupil.coords.iter().map(|c| c * c).collect();
+            StepBound {
+                step_w: max_phase_step_waves(self.pupil, 1.0, 0.0),
+                max_w: w.fold(0.0, |a: f64, v| a.max(v.abs())),
+                step_r2: c2.windows(2).fold(0.0, |a, p| a.max((p[1] - p[0]).abs())),
+                max_r2: c2.iter().fold(0.0, |a, v| a.max(*v)),
+            }
         });
-        out.par_chunks_mut(n.max(1))
-            .zip(base_field.par_chunks(n.max(1)))
-            .enumerate()
-            .for_each(|(i, (row, base))| {
-                let ey = e[i];
-                for ((o, b), ex) in row.iter_mut().zip(base).zip(&e) {
-                    *o = b * (ex * ey);
-                }
-            });
+        let (s, w) = (scale.abs(), w20.abs());
+        // the phase values are rounded a few ulp of their size: 1e-12 of it is generous
+        let rounding = 1e-12 * (1.0 + s * b.max_w + 2.0 * w * b.max_r2);
+        (s * b.step_w + w * b.step_r2) * (1.0 + 1e-12) + rounding <= 0.5
     }
 
     /// The FFT plan.
@@ -191,19 +222,41 @@ impl<'a> PsfEngine<'a> {
         out: &mut [f64],
         parallel: bool,
     ) -> Result<(f64, f64)> {
+        self.psf_mtf_into(scale, w20, work, out, None, parallel)
+    }
+
+    /// As [`PsfEngine::psf_into`], and with `mtf_out` the PSF's MTF
+    /// ([`FocusPlan::mtf_real`] of `out`) in the same pipeline, equal to the
+    /// bit. At phase scale 1 the field, PSF and MTF run fused
+    /// ([`FocusPlan::psf_mtf_separable`]).
+    ///
+    /// # Errors
+    /// As [`PsfEngine::psf_into`].
+    pub fn psf_mtf_into(
+        &self,
+        scale: f64,
+        w20: f64,
+        work: &mut FocusWork,
+        out: &mut [f64],
+        mtf_out: Option<&mut [f64]>,
+        parallel: bool,
+    ) -> Result<(f64, f64)> {
         let real = self.pupil.is_real(w20);
         let n = self.pupil.n();
         // The FFT window is n·λN wide and a resolved phase (steps ≤ 0.5 wave,
         // i.e. |∇W| ≤ n/4 per normalised unit) puts every ray intercept
         // 2λN·∇W inside it, so only the diffraction tail can spill.
-        if !real {
+        // The bound decides as the scan would whenever it passes; else scan.
+        if !real && !self.resolved_by_bound(scale, w20) {
             let step = max_phase_step_waves(self.pupil, scale, w20);
             if step > 0.5 {
                 return Err(undersampled(n, step));
             }
         }
         let m = self.plan.m();
-        let energy = self.pupil.energy();
+        let (energy, amplitude_sum) = *self
+            .sums
+            .get_or_init(|| (self.pupil.energy(), self.pupil.amplitude_sum()));
         if energy.is_nan() || energy <= 0.0 {
             return Err(crate::Error::invalid(
                 "pupil",
@@ -216,15 +269,32 @@ impl<'a> PsfEngine<'a> {
             // unit sum by Parseval: Σ|E|² = M²·Σ|A|²
             self.plan
                 .intensity_real(amp, 1.0 / ((m * m) as f64 * energy), work, out, parallel);
+            if let Some(t) = mtf_out {
+                self.plan.mtf_real(out, work, t, parallel);
+            }
             1.0
+        } else if scale == 1.0 {
+            let e = self.defocus_factors(w20);
+            let field = SeparableField {
+                base: self.base_field(),
+                e: &e,
+            };
+            let scale = 1.0 / ((m * m) as f64 * energy);
+            let sum = self
+                .plan
+                .psf_mtf_separable(field, scale, work, out, mtf_out, parallel);
+            strehl_of_sum(sum, amplitude_sum)
         } else {
             let mut field = std::mem::take(&mut work.field);
             field.resize(n * n, Complex64::default());
-            self.field_into(scale, w20, &mut field);
+            self.pupil.field_into(scale, w20, &mut field);
             self.plan
                 .intensity(&field, 1.0 / ((m * m) as f64 * energy), work, out, parallel);
-            let s = strehl_of_field(&field, self.pupil.amplitude_sum());
+            let s = strehl_of_field(&field, amplitude_sum);
             work.field = field;
+            if let Some(t) = mtf_out {
+                self.plan.mtf_real(out, work, t, parallel);
+            }
             s
         };
         let eig = 1.0 - self.tail;
@@ -564,5 +634,55 @@ impl Psf {
     /// The intensity at the grid centre (the chief-ray position).
     pub fn centre_value(&self) -> f64 {
         self.data[[self.grid.rows / 2, self.grid.cols / 2]]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pupil::{Aperture, PhaseTerm, Pupil};
+
+    /// The bound that skips the phase-step scan never skips a scan that would
+    /// fail: over pupils with and without phase, both signs of scale and
+    /// defocus, up to and past undersampling, "resolved by the bound" implies
+    /// the scan's step ≤ 0.5; and it does skip the ordinary planes.
+    #[test]
+    fn the_phase_step_bound_only_skips_scans_that_pass() {
+        let pupils = [
+            Pupil::circle(),
+            Pupil {
+                aperture: Aperture::Square,
+                phase: vec![PhaseTerm::Cubic {
+                    alpha_waves: 5.0,
+                    beta_waves: -1.0,
+                }],
+            },
+        ];
+        for pupil in pupils {
+            let sampled = pupil.sample(48, 0.01);
+            let engine = PsfEngine::new(&sampled, 2.0, 550e-9, 10.0).unwrap();
+            let mut skipped = 0;
+            for w20 in (-40..=40).map(|k| k as f64 * 0.5) {
+                for scale in [1.0, -0.7, 0.3, 2.5] {
+                    if engine.resolved_by_bound(scale, w20) {
+                        skipped += 1;
+                        let step = max_phase_step_waves(&sampled, scale, w20);
+                        assert!(step <= 0.5, "w20={w20} scale={scale} step={step}");
+                    }
+                }
+            }
+            assert!(skipped > 10, "the bound skips too little: {skipped}");
+            assert!(!engine.resolved_by_bound(1.0, f64::NAN));
+            assert!(!engine.resolved_by_bound(f64::INFINITY, 0.5));
+        }
+    }
+
+    /// Past the bound the scan still runs and names the undersampling.
+    #[test]
+    fn undersampled_defocus_is_still_an_error() {
+        let sampled = Pupil::circle().sample(32, 0.01);
+        let engine = PsfEngine::new(&sampled, 2.0, 550e-9, 10.0).unwrap();
+        assert!(engine.psf(30.0).is_err());
+        assert!(engine.psf(2.0).is_ok());
     }
 }

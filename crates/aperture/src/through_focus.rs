@@ -52,10 +52,9 @@ pub fn plane_psf_mtf(
     mtf_out: &mut [f64],
     parallel: bool,
 ) -> Result<(f64, f64)> {
-    let r = engine.psf_into(1.0, w20, work, psf_out, parallel)?;
-    // |FFT| and the division by its DC in one pass (bit-identical to normalise_dc after)
-    engine.plan().mtf_real(psf_out, work, mtf_out, parallel);
-    Ok(r)
+    // field, PSF, |FFT| and the division by its DC fused (bit-identical to
+    // psf_into, then mtf_real, then normalise_dc)
+    engine.psf_mtf_into(1.0, w20, work, psf_out, Some(mtf_out), parallel)
 }
 
 /// Runs through focus for a monochromatic system.

@@ -22,7 +22,7 @@ use std::sync::Arc;
 
 /// The planned length-`M` transform in the plan's precision.
 #[derive(Clone)]
-enum Transform {
+pub(crate) enum Transform {
     F64(Arc<dyn Fft<f64>>),
     F32(Arc<dyn Fft<f32>>),
 }
@@ -32,20 +32,25 @@ enum Transform {
 pub struct FocusPlan {
     n: usize,
     m: usize,
-    fft: Transform,
+    pub(crate) fft: Transform,
 }
 
 /// The two transform buffers of one precision: pupil columns (or packed
 /// rows) and the spectrum.
 #[derive(Default)]
-struct Buffers<T> {
-    rows_c: Vec<Complex<T>>,
-    spec: Vec<Complex<T>>,
+pub(crate) struct Buffers<T> {
+    pub(crate) rows_c: Vec<Complex<T>>,
+    pub(crate) spec: Vec<Complex<T>>,
+    /// One block of rows and the FFT scratch of the fused path (grown on first use).
+    pub(crate) tile: Vec<Complex<T>>,
+    pub(crate) scratch: Vec<Complex<T>>,
+    /// One block of pupil rows of the field, in `f64` (fused path).
+    pub(crate) field_tile: Vec<Complex64>,
 }
 
 impl<T: Real> Buffers<T> {
     /// At least `rows` and `spec` elements (no-op once grown).
-    fn ensure(&mut self, rows: usize, spec: usize) {
+    pub(crate) fn ensure(&mut self, rows: usize, spec: usize) {
         let zero = Complex::new(T::zero(), T::zero());
         if self.rows_c.len() < rows {
             self.rows_c.resize(rows, zero);
@@ -60,8 +65,8 @@ impl<T: Real> Buffers<T> {
 pub struct FocusWork {
     /// The pupil field, `n×n` (filled by the caller).
     pub field: Vec<Complex64>,
-    b64: Buffers<f64>,
-    b32: Buffers<f32>,
+    pub(crate) b64: Buffers<f64>,
+    pub(crate) b32: Buffers<f32>,
 }
 
 impl std::fmt::Debug for FocusPlan {
@@ -130,7 +135,7 @@ impl FocusPlan {
     }
 
     /// Lengths of the two transform buffers.
-    fn buffer_lens(&self) -> (usize, usize) {
+    pub(crate) fn buffer_lens(&self) -> (usize, usize) {
         let (n, m) = (self.n, self.m);
         ((n * m).max(m * (m / 2 + 1)), m * m)
     }
@@ -157,7 +162,9 @@ impl FocusPlan {
             Transform::F64(_) => 16,
             Transform::F32(_) => 8,
         };
-        16 * self.n * self.n + complex * (rows + spec)
+        // the fused path's block of rows and block of pupil rows (FFT scratch aside)
+        let blocks = complex * super::focus_fused::BLOCK * self.m + 16 * super::focus_fused::BLOCK * self.n;
+        16 * self.n * self.n + complex * (rows + spec) + blocks
     }
 
     /// `out = scale·|FFT(pad(field))|²`, centred. `field` is `n×n`, `out` is `M×M`.
