@@ -203,7 +203,16 @@ fn w2_stages(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallT
         b.iter(|| fft_rows(&mut spec[..h * m], m, &fft, false))
     });
     g.bench_function("w2_stage_mtf_abs_transpose_mirror", |b| {
-        b.iter(|| transpose_map_mirror(&spec[..h * m], h, m, &mut mtf, |c| c.norm_sqr().sqrt(), false))
+        b.iter(|| {
+            transpose_map_mirror(
+                &spec[..h * m],
+                h,
+                m,
+                &mut mtf,
+                |c| c.norm_sqr().sqrt(),
+                false,
+            )
+        })
     });
     let mut work = plan.workspace();
     g.bench_function("w2_stage_plane_unfused", |b| {
@@ -220,7 +229,9 @@ fn w2_stages(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallT
         })
     });
     g.bench_function("w2_stage_plane_fused", |b| {
-        b.iter(|| black_box(plane_psf_mtf(&engine, w20, &mut work, &mut psf, &mut mtf, false).unwrap()))
+        b.iter(|| {
+            black_box(plane_psf_mtf(&engine, w20, &mut work, &mut psf, &mut mtf, false).unwrap())
+        })
     });
 }
 

@@ -163,7 +163,8 @@ impl FocusPlan {
             Transform::F32(_) => 8,
         };
         // the fused path's block of rows and block of pupil rows (FFT scratch aside)
-        let blocks = complex * super::focus_fused::BLOCK * self.m + 16 * super::focus_fused::BLOCK * self.n;
+        let blocks =
+            complex * super::focus_fused::BLOCK * self.m + 16 * super::focus_fused::BLOCK * self.n;
         16 * self.n * self.n + complex * (rows + spec) + blocks
     }
 

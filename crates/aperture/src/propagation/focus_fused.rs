@@ -92,11 +92,31 @@ impl FocusPlan {
         let sum = match &self.fft {
             Transform::F64(f) => {
                 work.b64.ensure(rows, spec);
-                fused_in(f, n, m, field, scale, &mut work.b64, psf, fused_mtf, parallel)
+                fused_in(
+                    f,
+                    n,
+                    m,
+                    field,
+                    scale,
+                    &mut work.b64,
+                    psf,
+                    fused_mtf,
+                    parallel,
+                )
             }
             Transform::F32(f) => {
                 work.b32.ensure(rows, spec);
-                fused_in(f, n, m, field, scale, &mut work.b32, psf, fused_mtf, parallel)
+                fused_in(
+                    f,
+                    n,
+                    m,
+                    field,
+                    scale,
+                    &mut work.b32,
+                    psf,
+                    fused_mtf,
+                    parallel,
+                )
             }
         };
         if let (true, Some(t)) = (parallel, mtf) {
@@ -138,7 +158,18 @@ fn fused_in<T: Real>(
     crate::fft::complex2::fft_rows(cols, m, fft, parallel);
     let cols = &b.rows_c[..n * m];
     let packed = mtf.is_some().then(|| &mut b.spec[..(m / 2) * m]);
-    psf_blocks(fft, n, m, o, cols, scale, &mut psf[..m * m], packed, (&mut b.tile, &mut b.scratch), parallel);
+    psf_blocks(
+        fft,
+        n,
+        m,
+        o,
+        cols,
+        scale,
+        &mut psf[..m * m],
+        packed,
+        (&mut b.tile, &mut b.scratch),
+        parallel,
+    );
     if let Some(t) = mtf {
         let packed = &b.spec[..(m / 2) * m];
         mtf_blocks(fft, m, packed, &mut t[..m * m], &mut b.tile, &mut b.scratch);
@@ -197,7 +228,12 @@ fn fill_columns<T: Real>(
 }
 
 /// Stage 1 on all cores (blocks of pupil columns), without the sum.
-fn fill_columns_par<T: Real>(field: SeparableField<'_>, cols: &mut [Complex<T>], m: usize, o: usize) {
+fn fill_columns_par<T: Real>(
+    field: SeparableField<'_>,
+    cols: &mut [Complex<T>],
+    m: usize,
+    o: usize,
+) {
     let n = field.e.len();
     let zero = Complex::new(T::zero(), T::zero());
     cols.par_chunks_mut(BLOCK * m)
@@ -262,7 +298,10 @@ fn psf_blocks<T: Real>(
         }
         if let Some(pk) = pk {
             for (q, row) in pk.chunks_mut(m).enumerate() {
-                let (a, b) = (&out[2 * q * m..(2 * q + 1) * m], &out[(2 * q + 1) * m..(2 * q + 2) * m]);
+                let (a, b) = (
+                    &out[2 * q * m..(2 * q + 1) * m],
+                    &out[(2 * q + 1) * m..(2 * q + 2) * m],
+                );
                 let mut sign = 1.0;
                 for ((v, x), y) in row.iter_mut().zip(a).zip(b) {
                     *v = Complex::new(T::narrow(x * sign), T::narrow(-y * sign));
@@ -282,7 +321,11 @@ fn psf_blocks<T: Real>(
         let (tile, scratch) = bufs;
         match packed {
             Some(pk) => {
-                for (block, (out, pk)) in psf.chunks_mut(BLOCK * m).zip(pk.chunks_mut(BLOCK / 2 * m)).enumerate() {
+                for (block, (out, pk)) in psf
+                    .chunks_mut(BLOCK * m)
+                    .zip(pk.chunks_mut(BLOCK / 2 * m))
+                    .enumerate()
+                {
                     body(block, out, Some(pk), tile, scratch);
                 }
             }
@@ -410,8 +453,14 @@ mod tests {
                 for parallel in [false, true] {
                     let (psf0, mtf0, sum0) = unfused(&plan, field, 0.37, parallel);
                     let (mut psf, mut mtf) = (vec![0.0; m * m], vec![0.0; m * m]);
-                    let sum =
-                        plan.psf_mtf_separable(field, 0.37, &mut w, &mut psf, Some(&mut mtf), parallel);
+                    let sum = plan.psf_mtf_separable(
+                        field,
+                        0.37,
+                        &mut w,
+                        &mut psf,
+                        Some(&mut mtf),
+                        parallel,
+                    );
                     assert_eq!(psf, psf0, "psf n={n} m={m} {p} par={parallel}");
                     assert_eq!(mtf, mtf0, "mtf n={n} m={m} {p} par={parallel}");
                     assert_eq!(sum, sum0, "sum n={n} m={m} {p} par={parallel}");
@@ -430,6 +479,13 @@ mod tests {
         let (base, e) = field_of(7, 0.5);
         let mut w = plan.workspace();
         let mut psf = vec![0.0; 256];
-        plan.psf_mtf_separable(SeparableField { base: &base, e: &e }, 1.0, &mut w, &mut psf, None, false);
+        plan.psf_mtf_separable(
+            SeparableField { base: &base, e: &e },
+            1.0,
+            &mut w,
+            &mut psf,
+            None,
+            false,
+        );
     }
 }
