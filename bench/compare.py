@@ -283,7 +283,13 @@ def f32_targets(ours, peers):
     floor = ours.get("w2_fft_floor", (None,))[0]
     prysm = fastest("through_focus_41x256", lambda lib: lib.startswith("prysm") and not caveat(lib, "through_focus_41x256"))
     f64_peer = fastest("through_focus_41x256", lambda lib: not caveat(lib, "through_focus_41x256"))
-    c64 = fastest("psf512", lambda lib: "-c64" in lib)
+    # the peer script emits W1 in complex64 as its own workload `psf512_c64` (key W1f, run with W1);
+    # older scripts tagged the library "-c64" under `psf512`
+    c64 = fastest("psf512_c64", lambda lib: True)
+    if c64[0] is None:
+        c64 = fastest("psf512", lambda lib: "-c64" in lib)
+    else:
+        c64 = (f"{c64[0]} (complex64)", c64[1])
     rows = [
         ("W2 f64 / `w2_fft_floor` (ours / floor)", "—", ratio(w2, floor), "≤ 1.5×", lambda r: r <= 1.5),
         ("W2 f64 vs prysm", prysm[0], ratio(prysm[1], w2), "≥ 5×", lambda r: r >= 5),
