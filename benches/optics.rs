@@ -95,6 +95,8 @@ fn stack(
             psfs.par_chunks_mut(m * m)
                 .zip(mtfs.par_chunks_mut(m * m))
                 .zip(w20.par_iter())
+                // as `through_focus`: a few jobs per thread, one workspace each
+                .with_min_len(41usize.div_ceil(2 * rayon::current_num_threads()))
                 .for_each_init(
                     || plan.workspace(),
                     |work, ((p, t), w)| {

@@ -109,6 +109,8 @@ pub fn through_focus(
     let per_plane: Vec<Result<PlaneSummary>> = stack
         .par_chunks_mut(m * m)
         .zip(w20_waves.par_iter())
+        // a few jobs per thread, so a workspace (its zeroed buffers) serves many planes
+        .with_min_len(planes.div_ceil(2 * rayon::current_num_threads()).max(1))
         .map_init(
             || (engine.plan().workspace(), vec![0.0; m * m]),
             |(work, mtf), (psf, w20)| {
