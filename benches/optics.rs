@@ -116,15 +116,19 @@ fn w2_floor(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTi
     let rows = [256usize, 512, 256, 257];
     g.bench_function("w2_fft_floor", |b| {
         b.iter(|| {
-            (0..41).into_par_iter().for_each_init(
-                || vec![Complex64::new(1.0, 0.5); 512 * m],
-                |buf, _| {
-                    for r in rows {
-                        fft_rows(&mut buf[..r * m], m, &fft, false);
-                    }
-                    black_box(&buf[0]);
-                },
-            );
+            // one buffer per job and a few jobs per thread, as the stacks
+            (0..41)
+                .into_par_iter()
+                .with_min_len(41usize.div_ceil(2 * rayon::current_num_threads()))
+                .for_each_init(
+                    || vec![Complex64::new(1.0, 0.5); 512 * m],
+                    |buf, _| {
+                        for r in rows {
+                            fft_rows(&mut buf[..r * m], m, &fft, false);
+                        }
+                        black_box(&buf[0]);
+                    },
+                );
         })
     });
 }
