@@ -25,6 +25,21 @@ use crate::pupil::SampledPupil;
 use crate::system::System;
 use ndarray::Array2;
 use num_complex::Complex64;
+use std::cell::RefCell;
+
+/// Largest workspace [`PsfEngine::psf`] keeps for the thread's next call.
+const SPARE_WORK_MAX_BYTES: usize = 64 << 20;
+
+thread_local! {
+    /// The last workspace of [`PsfEngine::psf`] on this thread, with its plan's
+    /// `(n, m, precision)`: a repeated PSF of the same shape (a design loop,
+    /// a Python session) reuses it instead of allocating and zeroing its
+    /// buffers again (half the time of a 512-sample PSF). Every path of
+    /// [`PsfEngine::psf_into`] writes what it reads, as through focus's
+    /// reuse of one workspace over many planes already relies on.
+    static SPARE_WORK: RefCell<Option<((usize, usize, Precision), FocusWork)>> =
+        const { RefCell::new(None) };
+}
 
 /// A sampled incoherent PSF.
 #[derive(Debug, Clone)]
@@ -307,9 +322,18 @@ impl<'a> PsfEngine<'a> {
     /// As [`PsfEngine::psf_into`].
     pub fn psf(&self, w20: f64) -> Result<Psf> {
         let m = self.plan.m();
-        let mut work = self.plan.workspace();
+        let key = (self.plan.n(), m, self.plan.precision());
+        let mut work = SPARE_WORK
+            .with(|s| s.borrow_mut().take())
+            .filter(|(k, _)| *k == key)
+            .map(|(_, w)| w)
+            .unwrap_or_else(|| self.plan.workspace());
         let mut out = vec![0.0; m * m];
-        let (strehl, eig) = self.psf_into(1.0, w20, &mut work, &mut out, true)?;
+        let result = self.psf_into(1.0, w20, &mut work, &mut out, true);
+        if self.plan.workspace_bytes() <= SPARE_WORK_MAX_BYTES {
+            SPARE_WORK.with(|s| *s.borrow_mut() = Some((key, work)));
+        }
+        let (strehl, eig) = result?;
         let data = Array2::from_shape_vec((m, m), out).unwrap_or_else(|_| Array2::zeros((m, m)));
         Ok(Psf {
             data,
@@ -641,6 +665,59 @@ impl Psf {
 mod tests {
     use super::*;
     use crate::pupil::{Aperture, PhaseTerm, Pupil};
+
+    /// `psf` reuses the thread's last workspace: after PSFs of other pupils
+    /// (phased, clear, another size) a PSF equals, bit for bit, the one
+    /// computed in a fresh workspace.
+    #[test]
+    fn a_reused_workspace_gives_the_fresh_workspace_bits() {
+        let cubic = Pupil {
+            aperture: Aperture::Square,
+            phase: vec![PhaseTerm::Cubic {
+                alpha_waves: 1.0,
+                beta_waves: 0.5,
+            }],
+        }
+        .sample(40, 0.01);
+        let clear = Pupil::circle().sample(40, 0.01);
+        let small = Pupil::circle().sample(24, 0.01);
+        let fresh = |p: &SampledPupil, w20: f64| {
+            let e = PsfEngine::new(p, 2.0, 550e-9, 10.0).unwrap();
+            let m = e.plan().m();
+            let mut out = vec![0.0; m * m];
+            let s = e
+                .psf_into(1.0, w20, &mut e.plan().workspace(), &mut out, true)
+                .unwrap();
+            (out, s)
+        };
+        let reused = |p: &SampledPupil, w20: f64| {
+            let r = PsfEngine::new(p, 2.0, 550e-9, 10.0)
+                .unwrap()
+                .psf(w20)
+                .unwrap();
+            (
+                r.data.iter().copied().collect::<Vec<_>>(),
+                (r.strehl, r.energy_in_grid),
+            )
+        };
+        for (p, w20) in [
+            (&cubic, 1.5),
+            (&clear, 0.0),
+            (&small, 0.7),
+            (&clear, 0.0),
+            (&cubic, -1.0),
+            (&clear, 0.3),
+        ] {
+            let (a, sa) = fresh(p, w20);
+            let (b, sb) = reused(p, w20);
+            assert!(
+                a == b,
+                "PSF differs after reuse (n = {}, w20 = {w20})",
+                p.n()
+            );
+            assert_eq!(sa, sb);
+        }
+    }
 
     /// The bound that skips the phase-step scan never skips a scan that would
     /// fail: over pupils with and without phase, both signs of scale and

@@ -71,7 +71,10 @@ fn every_restorer_gives_the_same_bits_on_1_2_and_3_threads() {
         let other = run_all(threads);
         for (k, (a, b)) in one.iter().zip(&other).enumerate() {
             assert!(a.0 == b.0, "method {k}: image differs on {threads} threads");
-            assert!(a.1 == b.1, "method {k}: report differs on {threads} threads");
+            assert!(
+                a.1 == b.1,
+                "method {k}: report differs on {threads} threads"
+            );
         }
     }
 }
