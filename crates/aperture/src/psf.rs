@@ -27,6 +27,9 @@ use ndarray::Array2;
 use num_complex::Complex64;
 use std::cell::RefCell;
 
+/// A plan's shape: pupil samples `n`, grid `m`, FFT precision.
+type PlanShape = (usize, usize, Precision);
+
 /// Largest workspace [`PsfEngine::psf`] keeps for the thread's next call.
 const SPARE_WORK_MAX_BYTES: usize = 64 << 20;
 
@@ -37,7 +40,7 @@ thread_local! {
     /// buffers again (half the time of a 512-sample PSF). Every path of
     /// [`PsfEngine::psf_into`] writes what it reads, as through focus's
     /// reuse of one workspace over many planes already relies on.
-    static SPARE_WORK: RefCell<Option<((usize, usize, Precision), FocusWork)>> =
+    static SPARE_WORK: RefCell<Option<(PlanShape, FocusWork)>> =
         const { RefCell::new(None) };
 }
 
