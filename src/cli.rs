@@ -193,6 +193,9 @@ pub struct ReportArgs {
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Print the wall time of each stage of the report on stderr when done.
+    #[arg(long)]
+    pub timings: bool,
 }
 
 /// `aperture validate`.

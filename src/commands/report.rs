@@ -14,12 +14,19 @@ use aperture_report::{build_report, ReportSpec};
 use aperture_workflows::Progress;
 use indicatif::ProgressBar;
 
-/// The progress bar as the report's [`Progress`].
-struct Bar(ProgressBar);
+/// The progress bar as the report's [`Progress`], with the start of each
+/// stage (for `--timings`).
+struct Bar(
+    ProgressBar,
+    std::sync::Mutex<Vec<(String, std::time::Instant)>>,
+);
 
 impl Progress for Bar {
     fn stage(&self, message: &str, _total: u64) {
         self.0.set_message(message.to_string());
+        if let Ok(mut starts) = self.1.lock() {
+            starts.push((message.to_string(), std::time::Instant::now()));
+        }
     }
     fn advance(&self, steps: u64) {
         self.0.inc(steps);
@@ -120,11 +127,14 @@ pub fn run(a: &ReportArgs, max_memory_gb: f64, quiet: bool) -> Result<()> {
     let mut spec = spec;
     spec.cassi = cassi;
     spec.edof_scene = edof_scene(&spec.designs[0])?;
-    let bar = Bar(if quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(spec.steps())
-    });
+    let bar = Bar(
+        if quiet {
+            ProgressBar::hidden()
+        } else {
+            ProgressBar::new(spec.steps())
+        },
+        Default::default(),
+    );
     bar.0.set_style(
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
@@ -132,6 +142,9 @@ pub fn run(a: &ReportArgs, max_memory_gb: f64, quiet: bool) -> Result<()> {
     let page = build_report(&spec, Vec::new(), &bar)
         .map_err(|e| anyhow::anyhow!("building the report: {e}"))?;
     bar.0.finish_and_clear();
+    if a.timings {
+        print_timings(&bar.1.lock().map(|s| s.clone()).unwrap_or_default());
+    }
     for line in &page.console {
         crate::say!("{line}");
     }
@@ -146,6 +159,17 @@ pub fn run(a: &ReportArgs, max_memory_gb: f64, quiet: bool) -> Result<()> {
     }
     crate::say!("report written to {}", a.out.join("index.html").display());
     Ok(())
+}
+
+/// Wall seconds of each stage (from its start to the next one's, the last
+/// to now) on stderr, in page order.
+fn print_timings(starts: &[(String, std::time::Instant)]) {
+    let end = std::time::Instant::now();
+    eprintln!("stage wall times (s):");
+    for (k, (name, t)) in starts.iter().enumerate() {
+        let next = starts.get(k + 1).map_or(end, |s| s.1);
+        eprintln!("{:8.2}  {name}", next.duration_since(*t).as_secs_f64());
+    }
 }
 
 #[cfg(test)]

@@ -27,8 +27,7 @@
 //!   fine index `(s·⌊R/2⌋, s·⌊C/2⌋)`, which is the fine sample under the
 //!   scene's centre pixel `(⌊R/2⌋, ⌊C/2⌋)`.
 
-use crate::imaging::fft_plan::plan;
-use crate::propagation::fft2::{fft_rows, transpose_into};
+use crate::fft::plan;
 use ndarray::Array2;
 use num_complex::Complex64;
 
@@ -55,15 +54,55 @@ fn frequency(k: usize, n: usize) -> f64 {
     }
 }
 
-/// In-place 2D complex DFT of a row-major `rows × cols` buffer (forward
-/// kernel `exp(−i2π(...))`, unnormalised), single-threaded (the study runs
-/// its PSFs in parallel).
-fn fft2(buf: &mut [Complex64], rows: usize, cols: usize, inverse: bool) {
-    let mut t = vec![Complex64::default(); rows * cols];
-    fft_rows(buf, cols, &plan(cols, inverse), false);
-    transpose_into(buf, rows, cols, &mut t, rows, 0, false);
-    fft_rows(&mut t, rows, &plan(rows, inverse), false);
-    transpose_into(&t, cols, rows, buf, cols, 0, false);
+/// Box-filters and samples `lines` real sequences of length `len` along
+/// their axis, two at a time (one complex transform carries a pair as
+/// `a + i·b`): the length-`len` DFT, the product with the pixel transfer
+/// function `g` (real and even in frequency), the fold onto `out_len`
+/// bins, `A(k) = Σ_n g(k + n·out_len)·F(k + n·out_len)`, and the
+/// unnormalised inverse DFT of length `out_len`. The fold of the
+/// Hermitian spectrum of a real line times an even `g` is Hermitian, so
+/// the inverse is real and the pair separates into its real and imaginary
+/// parts. `value(l, k)` is sample `k` of line `l`; the result is
+/// `lines × out_len`, row-major.
+fn filter_lines(
+    lines: usize,
+    len: usize,
+    out_len: usize,
+    g: &[f64],
+    value: impl Fn(usize, usize) -> f64,
+) -> Vec<f64> {
+    let (forward, inverse) = (plan(len, false), plan(out_len, true));
+    let mut scratch = vec![
+        Complex64::default();
+        forward
+            .get_inplace_scratch_len()
+            .max(inverse.get_inplace_scratch_len())
+    ];
+    let mut line = vec![Complex64::default(); len];
+    let mut folded = vec![Complex64::default(); out_len];
+    let mut out = vec![0.0; lines * out_len];
+    for l in (0..lines).step_by(2) {
+        let pair = l + 1 < lines;
+        for (k, v) in line.iter_mut().enumerate() {
+            let b = if pair { value(l + 1, k) } else { 0.0 };
+            *v = Complex64::new(value(l, k), b);
+        }
+        forward.process_with_scratch(&mut line, &mut scratch);
+        folded.iter_mut().for_each(|v| *v = Complex64::default());
+        for (chunk_g, chunk) in g.chunks(out_len).zip(line.chunks(out_len)) {
+            for ((dst, gk), v) in folded.iter_mut().zip(chunk_g).zip(chunk) {
+                *dst += v * gk;
+            }
+        }
+        inverse.process_with_scratch(&mut folded, &mut scratch);
+        for (j, v) in folded.iter().enumerate() {
+            out[l * out_len + j] = v.re;
+            if pair {
+                out[(l + 1) * out_len + j] = v.im;
+            }
+        }
+    }
+    out
 }
 
 /// The PSF `fine` (periodic, `(s·R, s·C)`, alias-free, centre as in the
@@ -71,32 +110,22 @@ fn fft2(buf: &mut [Complex64], rows: usize, cols: usize, inverse: bool) {
 /// with active side `s·√fill_factor`, sampled at the `R × C` pixel centres.
 /// Sums are kept up to the sinc's own weight at DC (1): the result sums to
 /// `Σ fine / s²`.
+///
+/// The 2D filter, fold and inverse of the module doc are separable, so
+/// they run along the `s·R` rows of `s·C` samples (two per transform) and
+/// then along the `C` remaining columns, never on the whole fine grid.
 pub fn integrate_box(fine: &Array2<f64>, s: usize, fill_factor: f64) -> Array2<f64> {
     let (fr, fc) = fine.dim();
     let (r, c) = (fr / s, fc / s);
-    let mut buf: Vec<Complex64> = fine.iter().map(|v| Complex64::new(*v, 0.0)).collect();
-    fft2(&mut buf, fr, fc, false);
     let a = s as f64 * fill_factor.sqrt();
     let gx: Vec<f64> = (0..fc).map(|k| sinc(a * frequency(k, fc))).collect();
-    for (ky, row) in buf.chunks_mut(fc).enumerate() {
-        let gy = sinc(a * frequency(ky, fr));
-        for (v, g) in row.iter_mut().zip(&gx) {
-            *v *= gy * g;
-        }
-    }
-    // sampling every s-th fine sample folds the spectrum onto the pixel
-    // grid: A(ky, kx) = s⁻² Σ_{m,n} F(ky + m·R, kx + n·C), then one
-    // R × C inverse transform
-    let mut coarse = vec![Complex64::default(); r * c];
-    for (fy, row) in buf.chunks(fc).enumerate() {
-        let dst = &mut coarse[(fy % r) * c..(fy % r + 1) * c];
-        for (fx, v) in row.iter().enumerate() {
-            dst[fx % c] += v;
-        }
-    }
-    fft2(&mut coarse, r, c, true);
+    let gy: Vec<f64> = (0..fr).map(|k| sinc(a * frequency(k, fr))).collect();
+    // along x: fr rows of fc samples → fr × c
+    let rows = filter_lines(fr, fc, c, &gx, |i, k| fine[(i, k)]);
+    // along y: c columns of fr samples → c × r (column j is line j)
+    let cols = filter_lines(c, fr, r, &gy, |j, k| rows[k * c + j]);
     let norm = 1.0 / (fr * fc) as f64;
-    Array2::from_shape_fn((r, c), |(i, j)| coarse[i * c + j].re * norm)
+    Array2::from_shape_fn((r, c), |(i, j)| cols[j * r + i] * norm)
 }
 
 #[cfg(test)]
@@ -111,6 +140,65 @@ mod tests {
         assert_eq!(oversampling(1.0), 2);
         assert_eq!(oversampling(2.0 / 3.0), 3);
         assert_eq!(oversampling(0.55), 4);
+    }
+
+    /// The 2D route of the module doc, whole fine grid at once: the
+    /// reference of the separable [`integrate_box`].
+    fn integrate_box_2d(fine: &Array2<f64>, s: usize, fill_factor: f64) -> Array2<f64> {
+        use crate::propagation::fft2::{fft_rows, transpose_into};
+        let fft2 = |buf: &mut [Complex64], rows: usize, cols: usize, inverse: bool| {
+            let mut t = vec![Complex64::default(); rows * cols];
+            fft_rows(buf, cols, &plan(cols, inverse), false);
+            transpose_into(buf, rows, cols, &mut t, rows, 0, false);
+            fft_rows(&mut t, rows, &plan(rows, inverse), false);
+            transpose_into(&t, cols, rows, buf, cols, 0, false);
+        };
+        let (fr, fc) = fine.dim();
+        let (r, c) = (fr / s, fc / s);
+        let mut buf: Vec<Complex64> = fine.iter().map(|v| Complex64::new(*v, 0.0)).collect();
+        fft2(&mut buf, fr, fc, false);
+        let a = s as f64 * fill_factor.sqrt();
+        let mut coarse = vec![Complex64::default(); r * c];
+        for (fy, row) in buf.chunks(fc).enumerate() {
+            let gy = sinc(a * frequency(fy, fr));
+            for (fx, v) in row.iter().enumerate() {
+                coarse[(fy % r) * c + fx % c] += v * gy * sinc(a * frequency(fx, fc));
+            }
+        }
+        fft2(&mut coarse, r, c, true);
+        let norm = 1.0 / (fr * fc) as f64;
+        Array2::from_shape_fn((r, c), |(i, j)| coarse[i * c + j].re * norm)
+    }
+
+    #[test]
+    fn separable_route_equals_the_2d_route() {
+        // an asymmetric, off-centre blob with a sharp edge (all frequencies
+        // present), odd and even sides, odd line counts (an unpaired last line)
+        for (r, c, s, ff) in [
+            (16, 20, 3, 1.0),
+            (15, 9, 4, 0.5),
+            (8, 8, 1, 0.7),
+            (7, 12, 2, 0.25),
+        ] {
+            let (fr, fc) = (r * s, c * s);
+            let fine = Array2::from_shape_fn((fr, fc), |(i, j)| {
+                let (y, x) = (i as f64 - 0.3 * fr as f64, j as f64 - 0.6 * fc as f64);
+                let g = (-(x * x + 2.0 * y * y) / 9.0).exp();
+                g + if x > 0.0 && y.abs() < 2.0 { 0.2 } else { 0.0 }
+            });
+            let want = integrate_box_2d(&fine, s, ff);
+            let got = integrate_box(&fine, s, ff);
+            let peak = want.iter().cloned().fold(0.0, f64::max);
+            let worst = got
+                .iter()
+                .zip(want.iter())
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                worst <= 1e-14 * peak,
+                "{r}×{c} s {s} ff {ff}: {worst:e} vs peak {peak}"
+            );
+        }
     }
 
     #[test]
