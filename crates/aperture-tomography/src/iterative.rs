@@ -232,8 +232,10 @@ impl Operator {
     }
 }
 
+/// Parallel dot product, the same bits on any thread count
+/// ([`aperture::ordered`]).
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.par_iter().zip(b).map(|(x, y)| x * y).sum()
+    aperture::ordered::dot(a, b)
 }
 
 /// `y ← y + α·x`.

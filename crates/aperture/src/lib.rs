@@ -79,6 +79,7 @@ pub mod imaging;
 pub mod memory;
 pub mod multiaperture;
 pub mod noise;
+pub mod ordered;
 pub mod otf;
 pub mod propagation;
 pub mod psf;

@@ -29,7 +29,6 @@
 //!   written are `f64` in both, rounded once into the buffers and widened
 //!   once out of them, and the sums the callers take stay `f64`.
 
-pub(crate) use super::plan;
 use super::{plan_in, Real};
 use num_complex::Complex;
 use rayon::prelude::*;

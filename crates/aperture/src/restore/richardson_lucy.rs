@@ -145,12 +145,10 @@ fn divergence_term(y: f64, m: f64) -> f64 {
     }
 }
 
-/// I-divergence `Σ y·ln(y/m) − y + m` of the model `m` from the data `y`.
+/// I-divergence `Σ y·ln(y/m) − y + m` of the model `m` from the data `y`,
+/// the same bits on any thread count ([`crate::ordered`]).
 fn divergence(y: &[f64], m: &[f64]) -> f64 {
-    y.par_iter()
-        .zip(m.par_iter())
-        .map(|(y, m)| divergence_term(*y, *m))
-        .sum()
+    crate::ordered::sum_pairs(y, m, divergence_term)
 }
 
 impl Deconvolver for RichardsonLucy {

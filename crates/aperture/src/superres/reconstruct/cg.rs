@@ -379,11 +379,7 @@ impl<'a, O: LinearOperator> Solver<'a, O> {
     /// `‖A·x − y‖²`.
     fn residual_sq(&mut self) -> f64 {
         self.op.apply(&self.x, &mut self.ybuf);
-        self.ybuf
-            .par_iter()
-            .zip(self.y.par_iter())
-            .map(|(a, b)| (a - b) * (a - b))
-            .sum()
+        crate::ordered::sum_pairs(&self.ybuf, &self.y, |a, b| (a - b) * (a - b))
     }
 }
 
@@ -405,13 +401,10 @@ impl CgWork {
     }
 }
 
-/// Parallel dot product.
+/// Parallel dot product, the same bits on any thread count
+/// ([`crate::ordered`]).
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.par_iter()
-        .with_min_len(4096)
-        .zip(b.par_iter())
-        .map(|(u, v)| u * v)
-        .sum()
+    crate::ordered::dot(a, b)
 }
 
 /// Conjugate gradients for `N·x = b` with `N` symmetric positive
