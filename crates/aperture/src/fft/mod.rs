@@ -13,6 +13,7 @@
 //! and every sum (unit-sum normalisation, Strehl, MTF DC) is taken in `f64`.
 
 pub mod complex2;
+pub(crate) mod pages;
 pub mod real2;
 
 use rustfft::num_traits::Float;

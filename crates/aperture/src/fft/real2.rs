@@ -22,7 +22,10 @@
 //!   process-wide pool and go back to it when dropped, so repeated calls
 //!   of one size do not page-fault fresh memory in every call. The pool
 //!   keeps at most [`POOL_LIMIT_BYTES`] (buffers of at least
-//!   [`POOL_MIN_BYTES`]); [`release_buffers`] empties it.
+//!   [`POOL_MIN_BYTES`]); [`release_buffers`] empties it. New pool
+//!   buffers of 4 MiB or more are advised for transparent huge pages
+//!   before their first write (`fft::pages`), so the strided column
+//!   gathers of the passes below miss the TLB far less often.
 //! - Precision: the buffers (row spectra, half spectra, scratch) are
 //!   `Complex<T>` for `T` = `f64` (the default type of every type here) or
 //!   `f32` ([`Pooled`], one pool per precision); the real samples read and
@@ -131,7 +134,13 @@ fn take_buffer<T: Pooled>(len: usize) -> Vec<Complex<T>> {
             b.resize(len, Complex::default());
             b
         }
-        None => vec![Complex::default(); len],
+        None => {
+            // fresh memory: huge pages before the first write (see `pages`)
+            let mut b = Vec::with_capacity(len);
+            super::pages::advise_huge_pages(&b);
+            b.resize(len, Complex::default());
+            b
+        }
     }
 }
 

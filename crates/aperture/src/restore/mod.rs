@@ -638,7 +638,7 @@ fn convolve_periodic_with<T: Pooled>(
     let mut p = Problem::<T>::build(image, psf, Boundary::Periodic, 1, false, false, None)?;
     let mut spec = p.fft.work_spectrum();
     let (rows, cols) = image.dim();
-    let mut out = vec![0.0; rows * cols];
+    let mut out = crate::fft::pages::zeros_huge(rows * cols);
     let data = std::mem::take(&mut p.data);
     let input = if data.is_empty() {
         image.as_slice().expect("borrowed only when contiguous")

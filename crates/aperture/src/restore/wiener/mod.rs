@@ -52,6 +52,7 @@ use super::{
     check_array, check_array_fast, Boundary, Deconvolver, Fft2, Precision, Problem, RestoreReport,
 };
 use crate::error::{require_finite, Error, Result};
+use crate::fft::pages::zeros_huge;
 use crate::fft::real2::{narrow_c, widen_c, Pooled};
 use crate::noise::NoiseModel;
 use ndarray::Array2;
@@ -540,7 +541,8 @@ impl Wiener {
         } else {
             &data
         };
-        let mut out = vec![0.0; rows * cols];
+        // the returned image: huge pages, written once by the inverse pass
+        let mut out = zeros_huge(rows * cols);
         // one fused pass: forward transform, W·Y and the residual sums per
         // block of spectrum columns, inverse transform
         let ((res_num, res_den), finite) = problem.fft.filter(
