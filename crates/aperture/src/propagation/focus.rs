@@ -134,10 +134,12 @@ impl FocusPlan {
         }
     }
 
-    /// Lengths of the two transform buffers.
+    /// Lengths of the two transform buffers (enough for the fused path's
+    /// padded row stride too).
     pub(crate) fn buffer_lens(&self) -> (usize, usize) {
         let (n, m) = (self.n, self.m);
-        ((n * m).max(m * (m / 2 + 1)), m * m)
+        let ms = m + super::focus_fused::PAD;
+        ((n * ms).max(m * (m / 2 + 1)), (m * m).max((m / 2) * ms))
     }
 
     /// Fresh scratch buffers (in the plan's precision).
@@ -163,8 +165,8 @@ impl FocusPlan {
             Transform::F32(_) => 8,
         };
         // the fused path's block of rows and block of pupil rows (FFT scratch aside)
-        let blocks =
-            complex * super::focus_fused::BLOCK * self.m + 16 * super::focus_fused::BLOCK * self.n;
+        let (block, pad) = (super::focus_fused::BLOCK, super::focus_fused::PAD);
+        let blocks = complex * block * (self.m + pad) + 16 * block * (self.n + pad);
         16 * self.n * self.n + complex * (rows + spec) + blocks
     }
 
