@@ -134,12 +134,10 @@ impl FocusPlan {
         }
     }
 
-    /// Lengths of the two transform buffers (enough for the fused path's
-    /// padded row stride too).
+    /// Lengths of the two transform buffers.
     pub(crate) fn buffer_lens(&self) -> (usize, usize) {
         let (n, m) = (self.n, self.m);
-        let ms = m + super::focus_fused::PAD;
-        ((n * ms).max(m * (m / 2 + 1)), (m * m).max((m / 2) * ms))
+        ((n * m).max(m * (m / 2 + 1)), m * m)
     }
 
     /// Fresh scratch buffers (in the plan's precision).
@@ -165,8 +163,8 @@ impl FocusPlan {
             Transform::F32(_) => 8,
         };
         // the fused path's block of rows and block of pupil rows (FFT scratch aside)
-        let (block, pad) = (super::focus_fused::BLOCK, super::focus_fused::PAD);
-        let blocks = complex * block * (self.m + pad) + 16 * block * (self.n + pad);
+        let blocks =
+            complex * super::focus_fused::BLOCK * self.m + 16 * super::focus_fused::BLOCK * self.n;
         16 * self.n * self.n + complex * (rows + spec) + blocks
     }
 

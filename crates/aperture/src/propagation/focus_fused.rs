@@ -22,13 +22,6 @@
 //!    symmetry of a real input's spectrum, `M − kx`. The block holding the DC
 //!    runs first so the division happens in the same pass.
 //!
-//! The intermediate buffers (pupil columns, row blocks, packed pairs) have a
-//! row stride of `M + PAD` rather than `M`: with a power-of-two stride the
-//! same column of successive rows falls in one cache set, so the strip reads
-//! of the transposes evict their own lines (the fused passes' main cost in
-//! the profile); the pad spreads the rows over the sets. Each row is still
-//! transformed on its own `M` contiguous values.
-//!
 //! Every value is computed by the same expression, in the same order of
 //! operations, as the unfused path (pupil field, [`FocusPlan::intensity`],
 //! [`FocusPlan::mtf_real`]); the tests check the outputs to the bit.
@@ -42,10 +35,6 @@ use std::sync::Arc;
 
 /// Rows per block (and side of the transposing tiles).
 pub const BLOCK: usize = 16;
-
-/// Padding of the intermediate row stride, in complex elements (128 bytes
-/// in `f64`, 64 in `f32`: at least one cache line per row of shift).
-pub const PAD: usize = 8;
 
 /// A pupil field `E[i][j] = base[i][j]·(e[j]·e[i])` (`n = e.len()`).
 #[derive(Clone, Copy, Debug)]
@@ -151,31 +140,24 @@ fn fused_in<T: Real>(
     parallel: bool,
 ) -> Complex64 {
     let o = (m - n) / 2;
-    let ms = m + PAD;
     let zero = Complex::new(T::zero(), T::zero());
     let scratch_len = fft.get_inplace_scratch_len();
-    for (buf, len) in [
-        (&mut b.tile, BLOCK * ms),
-        (&mut b.scratch, scratch_len),
-        (&mut b.rows_c, n * ms),
-        (&mut b.spec, (m / 2) * ms),
-    ] {
-        if buf.len() < len {
-            buf.resize(len, zero);
-        }
+    if b.tile.len() < BLOCK * m.max(n) {
+        b.tile.resize(BLOCK * m.max(n), zero);
     }
-    let cols = &mut b.rows_c[..n * ms];
+    if b.scratch.len() < scratch_len {
+        b.scratch.resize(scratch_len, zero);
+    }
+    let cols = &mut b.rows_c[..n * m];
     let sum = if parallel {
         let (s, ()) = rayon::join(|| field.sum(), || fill_columns_par(field, cols, m, o));
-        fft_strided_par(fft, cols, m);
         s
     } else {
-        let s = fill_columns(field, cols, m, o, &mut b.field_tile);
-        fft_strided(fft, cols, m, &mut b.scratch);
-        s
+        fill_columns(field, cols, m, o, &mut b.field_tile)
     };
-    let cols = &b.rows_c[..n * ms];
-    let packed = mtf.is_some().then(|| &mut b.spec[..(m / 2) * ms]);
+    crate::fft::complex2::fft_rows(cols, m, fft, parallel);
+    let cols = &b.rows_c[..n * m];
+    let packed = mtf.is_some().then(|| &mut b.spec[..(m / 2) * m]);
     psf_blocks(
         fft,
         n,
@@ -189,7 +171,7 @@ fn fused_in<T: Real>(
         parallel,
     );
     if let Some(t) = mtf {
-        let packed = &b.spec[..(m / 2) * ms];
+        let packed = &b.spec[..(m / 2) * m];
         mtf_blocks(fft, m, packed, &mut t[..m * m], &mut b.tile, &mut b.scratch);
     }
     sum
@@ -205,32 +187,6 @@ fn sign_of(k: usize) -> f64 {
     }
 }
 
-/// Transforms, in place, the first `m` values of every row of stride
-/// `m + PAD` in `buf` (the same transform, on the same values, as a
-/// contiguous batch).
-fn fft_strided<T: Real>(
-    fft: &Arc<dyn Fft<T>>,
-    buf: &mut [Complex<T>],
-    m: usize,
-    scratch: &mut [Complex<T>],
-) {
-    for row in buf.chunks_exact_mut(m + PAD) {
-        fft.process_with_scratch(&mut row[..m], scratch);
-    }
-}
-
-/// [`fft_strided`] on all cores, a few rows per job.
-fn fft_strided_par<T: Real>(fft: &Arc<dyn Fft<T>>, buf: &mut [Complex<T>], m: usize) {
-    let zero = Complex::new(T::zero(), T::zero());
-    let scratch_len = fft.get_inplace_scratch_len();
-    let rows = buf.len() / (m + PAD);
-    let per_job = rows.div_ceil(rayon::current_num_threads() * 4).max(1);
-    buf.par_chunks_mut((m + PAD) * per_job).for_each_init(
-        || vec![zero; scratch_len],
-        |scratch, chunk| fft_strided(fft, chunk, m, scratch),
-    );
-}
-
 /// Stage 1, serial: `cols[j][o + i] = (−1)^(i+j)·E[i][j]` (zero outside
 /// `[o, o + n)`), evaluating `E` one tile of pupil rows at a time and summing
 /// it in row-major order on the way.
@@ -242,28 +198,27 @@ fn fill_columns<T: Real>(
     tile: &mut Vec<Complex64>,
 ) -> Complex64 {
     let n = field.e.len();
-    let (ms, ns) = (m + PAD, n + PAD);
     let zero = Complex::new(T::zero(), T::zero());
-    for row in cols.chunks_exact_mut(ms) {
+    for row in cols.chunks_mut(m) {
         row[..o].fill(zero);
-        row[o + n..m].fill(zero);
+        row[o + n..].fill(zero);
     }
-    tile.resize(BLOCK * ns, Complex64::default());
+    tile.resize(BLOCK * n, Complex64::default());
     let mut acc = Complex64::new(0.0, 0.0);
     for i0 in (0..n).step_by(BLOCK) {
         let i1 = (i0 + BLOCK).min(n);
         for i in i0..i1 {
-            let t = &mut tile[(i - i0) * ns..(i - i0) * ns + n];
+            let t = &mut tile[(i - i0) * n..(i - i0 + 1) * n];
             for (j, v) in t.iter_mut().enumerate() {
                 *v = field.at(i, j);
                 acc += *v;
             }
         }
         for j in 0..n {
-            let row = &mut cols[j * ms + o..j * ms + o + n];
+            let row = &mut cols[j * m + o..j * m + o + n];
             let mut sign = sign_of(i0 + j);
             for i in i0..i1 {
-                let c = tile[(i - i0) * ns + j] * sign;
+                let c = tile[(i - i0) * n + j] * sign;
                 row[i] = Complex::new(T::narrow(c.re), T::narrow(c.im));
                 sign = -sign;
             }
@@ -281,14 +236,13 @@ fn fill_columns_par<T: Real>(
 ) {
     let n = field.e.len();
     let zero = Complex::new(T::zero(), T::zero());
-    let ms = m + PAD;
-    cols.par_chunks_mut(BLOCK * ms)
+    cols.par_chunks_mut(BLOCK * m)
         .enumerate()
         .for_each(|(block, chunk)| {
             let j0 = block * BLOCK;
-            for (dj, row) in chunk.chunks_exact_mut(ms).enumerate() {
+            for (dj, row) in chunk.chunks_mut(m).enumerate() {
                 row[..o].fill(zero);
-                row[o + n..m].fill(zero);
+                row[o + n..].fill(zero);
                 let j = j0 + dj;
                 let mut sign = sign_of(j);
                 for (i, v) in row[o..o + n].iter_mut().enumerate() {
@@ -301,7 +255,7 @@ fn fill_columns_par<T: Real>(
 }
 
 /// Stage 2: per block of image rows, the transposed gather of the column
-/// spectra `cols` (`n` rows of stride `M + PAD`) into rows `[o, o + n)` of the tile, the FFTs along
+/// spectra `cols` (`n×M`) into rows `[o, o + n)` of the tile, the FFTs along
 /// x, `psf = scale·|·|²`, and, with `packed`, the MTF's packed row pairs and
 /// their FFTs.
 #[allow(clippy::too_many_arguments)]
@@ -318,7 +272,6 @@ fn psf_blocks<T: Real>(
     parallel: bool,
 ) {
     let zero = Complex::new(T::zero(), T::zero());
-    let ms = m + PAD;
     let body = |block: usize,
                 out: &mut [f64],
                 pk: Option<&mut [Complex<T>]>,
@@ -326,44 +279,42 @@ fn psf_blocks<T: Real>(
                 scratch: &mut [Complex<T>]| {
         let ky0 = block * BLOCK;
         let nk = out.len() / m;
-        let t = &mut tile[..nk * ms];
-        for row in t.chunks_exact_mut(ms) {
+        let t = &mut tile[..nk * m];
+        for row in t.chunks_mut(m) {
             row[..o].fill(zero);
-            row[o + n..m].fill(zero);
+            row[o + n..].fill(zero);
         }
         for j0 in (0..n).step_by(BLOCK) {
             let j1 = (j0 + BLOCK).min(n);
-            for (dk, row) in t.chunks_exact_mut(ms).enumerate() {
+            for (dk, row) in t.chunks_mut(m).enumerate() {
                 for j in j0..j1 {
-                    row[o + j] = cols[j * ms + ky0 + dk];
+                    row[o + j] = cols[j * m + ky0 + dk];
                 }
             }
         }
-        fft_strided(fft, t, m, scratch);
-        for (orow, trow) in out.chunks_exact_mut(m).zip(t.chunks_exact(ms)) {
-            for (v, c) in orow.iter_mut().zip(&trow[..m]) {
-                *v = scale * c.norm_sqr().widen();
-            }
+        fft.process_with_scratch(t, scratch);
+        for (v, c) in out.iter_mut().zip(t.iter()) {
+            *v = scale * c.norm_sqr().widen();
         }
         if let Some(pk) = pk {
-            for (q, row) in pk.chunks_exact_mut(ms).enumerate() {
+            for (q, row) in pk.chunks_mut(m).enumerate() {
                 let (a, b) = (
                     &out[2 * q * m..(2 * q + 1) * m],
                     &out[(2 * q + 1) * m..(2 * q + 2) * m],
                 );
                 let mut sign = 1.0;
-                for ((v, x), y) in row[..m].iter_mut().zip(a).zip(b) {
+                for ((v, x), y) in row.iter_mut().zip(a).zip(b) {
                     *v = Complex::new(T::narrow(x * sign), T::narrow(-y * sign));
                     sign = -sign;
                 }
             }
-            fft_strided(fft, pk, m, scratch);
+            fft.process_with_scratch(pk, scratch);
         }
     };
     if parallel {
         let scratch_len = fft.get_inplace_scratch_len();
         psf.par_chunks_mut(BLOCK * m).enumerate().for_each_init(
-            || (vec![zero; BLOCK * ms], vec![zero; scratch_len]),
+            || (vec![zero; BLOCK * m], vec![zero; scratch_len]),
             |(tile, scratch), (block, out)| body(block, out, None, tile, scratch),
         );
     } else {
@@ -372,7 +323,7 @@ fn psf_blocks<T: Real>(
             Some(pk) => {
                 for (block, (out, pk)) in psf
                     .chunks_mut(BLOCK * m)
-                    .zip(pk.chunks_mut(BLOCK / 2 * ms))
+                    .zip(pk.chunks_mut(BLOCK / 2 * m))
                     .enumerate()
                 {
                     body(block, out, Some(pk), tile, scratch);
@@ -387,8 +338,7 @@ fn psf_blocks<T: Real>(
     }
 }
 
-/// Stage 3: the MTF from the packed row-pair spectra `packed` (`M/2` rows of
-/// stride `M + PAD`),
+/// Stage 3: the MTF from the packed row-pair spectra `packed` (`M/2 × M`),
 /// one block of spectrum rows `kx ∈ [r0, r1) ⊂ [0, M/2]` at a time, the DC
 /// block first.
 fn mtf_blocks<T: Real>(
@@ -403,36 +353,35 @@ fn mtf_blocks<T: Real>(
     let half = T::narrow(0.5);
     let minus_half_i = Complex::new(T::zero(), -half);
     let np = m / 2;
-    let ms = m + PAD;
     let mut spectrum_rows = |r0: usize, r1: usize, tile: &mut [Complex<T>]| {
-        let t = &mut tile[..(r1 - r0) * ms];
+        let t = &mut tile[..(r1 - r0) * m];
         for p0 in (0..np).step_by(BLOCK) {
             let p1 = (p0 + BLOCK).min(np);
-            for (dk, row) in t.chunks_exact_mut(ms).enumerate() {
+            for (dk, row) in t.chunks_mut(m).enumerate() {
                 let k = r0 + dk;
                 let km = if k == 0 { 0 } else { m - k };
                 for p in p0..p1 {
-                    let z = packed[p * ms + k];
-                    let zc = packed[p * ms + km].conj();
+                    let z = packed[p * m + k];
+                    let zc = packed[p * m + km].conj();
                     row[2 * p] = (z + zc) * half;
                     row[2 * p + 1] = (z - zc) * minus_half_i;
                 }
             }
         }
-        fft_strided(fft, t, m, scratch);
+        fft.process_with_scratch(t, scratch);
     };
     let dc_block = (m / 2) / BLOCK;
     let (d0, d1) = (dc_block * BLOCK, ((dc_block + 1) * BLOCK).min(h));
     spectrum_rows(d0, d1, tile);
     // the centred DC out[m/2][m/2] comes from spectrum row m/2, column m/2
-    let dc = tile[(m / 2 - d0) * ms + m / 2].norm_sqr().widen().sqrt();
+    let dc = tile[(m / 2 - d0) * m + m / 2].norm_sqr().widen().sqrt();
     let inv = if dc > 0.0 { 1.0 / dc } else { 1.0 };
     let f = |c: Complex<T>| c.norm_sqr().widen().sqrt() * inv;
     let write = |r0: usize, r1: usize, tile: &[Complex<T>], mtf: &mut [f64]| {
         for (y, out) in mtf.chunks_mut(m).enumerate() {
             let ym = if y == 0 { 0 } else { m - y };
             for r in r0..r1 {
-                let row = &tile[(r - r0) * ms..(r - r0) * ms + m];
+                let row = &tile[(r - r0) * m..(r - r0 + 1) * m];
                 out[r] = f(row[y]);
                 // columns h..m by the point symmetry out[y][x] = out[(m−y) mod m][m−x]
                 if r >= 1 && r < m / 2 {
