@@ -377,23 +377,15 @@ fn mtf_blocks<T: Real>(
     let dc = tile[(m / 2 - d0) * m + m / 2].norm_sqr().widen().sqrt();
     let inv = if dc > 0.0 { 1.0 / dc } else { 1.0 };
     let f = |c: Complex<T>| c.norm_sqr().widen().sqrt() * inv;
-    // `|·|/DC` of each spectrum row first, along the row (a contiguous loop
-    // the compiler vectorises; the square root is correctly rounded, so the
-    // values are those of the element-wise form), then scattered to columns
-    let mut abs = vec![0.0; BLOCK * m];
-    let mut write = |r0: usize, r1: usize, tile: &[Complex<T>], mtf: &mut [f64]| {
-        let a = &mut abs[..(r1 - r0) * m];
-        for (v, c) in a.iter_mut().zip(&tile[..(r1 - r0) * m]) {
-            *v = f(*c);
-        }
+    let write = |r0: usize, r1: usize, tile: &[Complex<T>], mtf: &mut [f64]| {
         for (y, out) in mtf.chunks_mut(m).enumerate() {
             let ym = if y == 0 { 0 } else { m - y };
             for r in r0..r1 {
-                let row = &a[(r - r0) * m..(r - r0 + 1) * m];
-                out[r] = row[y];
+                let row = &tile[(r - r0) * m..(r - r0 + 1) * m];
+                out[r] = f(row[y]);
                 // columns h..m by the point symmetry out[y][x] = out[(m−y) mod m][m−x]
                 if r >= 1 && r < m / 2 {
-                    out[m - r] = row[ym];
+                    out[m - r] = f(row[ym]);
                 }
             }
         }
