@@ -400,6 +400,11 @@ pub struct EdofArgs {
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Precision of the study's transforms (PSF banks, blur, Wiener) for an
+    /// imaging design, overriding its `[sampling] precision` (f32: single-
+    /// precision FFTs; noise, sums and scores stay f64).
+    #[arg(long, value_parser = ["f64", "f32"])]
+    pub precision: Option<String>,
 }
 
 /// `aperture lens`.

@@ -15,7 +15,7 @@ from . import _native
 from ._result import Result
 
 
-def study(design, scene=None, depth=None, *, progress: bool = False) -> Result:
+def study(design, scene=None, depth=None, *, progress: bool = False, precision=None) -> Result:
     """The EDOF study of an imaging design with its ``[edof]`` settings
     (defaults when the file has none), as ``aperture edof``.
 
@@ -25,6 +25,10 @@ def study(design, scene=None, depth=None, *, progress: bool = False) -> Result:
             ``[edof]`` scene file or its generated target).
         depth: optional depth map (m, ``inf`` = sky), the scene's shape.
         progress: show a progress bar on stderr.
+        precision: ``"f64"`` or ``"f32"`` transforms for the study's PSF
+            banks, blur and Wiener filter (None: the design's ``[sampling]
+            precision``); noise, sums and scores stay float64, restored PSNR
+            within 0.01 dB of f64.
 
     Returns a :class:`aperture.Result` with the fields of edof's
     summary.json (``.designs`` with each design's searched parameters and
@@ -33,4 +37,4 @@ def study(design, scene=None, depth=None, *, progress: bool = False) -> Result:
     Example:
         >>> s = aperture.edof.study(aperture.Design.from_toml("examples/edof_camera.toml"))
     """
-    return Result(json.loads(_native.edof_native(design, scene, depth, progress)))
+    return Result(json.loads(_native.edof_native(design, scene, depth, progress, precision)))

@@ -136,15 +136,18 @@ pub fn simulate_native(
 /// The EDOF scene when none is given: the `[edof]` scene file (luminance,
 /// centre-cropped to `scene_size`) or its generated target.
 #[pyfunction]
-#[pyo3(signature = (design, scene=None, depth=None, progress=false))]
+#[pyo3(signature = (design, scene=None, depth=None, progress=false, precision=None))]
 pub fn edof_native(
     py: Python<'_>,
     design: PyRef<'_, PyDesign>,
     scene: Option<AnyArray<'_>>,
     depth: Option<AnyArray<'_>>,
     progress: bool,
+    precision: Option<String>,
 ) -> PyResult<String> {
-    let d = design.imaging("edof.study")?.clone();
+    let mut d = design.imaging("edof.study")?.clone();
+    d.system.sampling.precision =
+        crate::optics::precision_keyword(precision.as_deref(), d.system.sampling.precision)?;
     let scene = scene.map(|s| image("scene", &s)).transpose()?;
     let depth = depth.map(|z| depth_array(&z)).transpose()?;
     compute(py, move || {

@@ -191,7 +191,13 @@ pub(crate) fn progress_bar(quiet: bool) -> indicatif::ProgressBar {
 pub fn run(a: &EdofArgs, quiet: bool) -> Result<()> {
     // a lens prescription is the study's clear lens (aperture_workflows::edof::StudyOptics)
     let (design, lens) = match aperture_io::lens::load_imaging_or_lens(&a.design)? {
-        ImagingOrLens::Imaging(d) => (*d, None),
+        ImagingOrLens::Imaging(mut d) => {
+            super::through_focus::apply_precision(&mut d.system, a.precision.as_deref())?;
+            (*d, None)
+        }
+        ImagingOrLens::Lens(_) if a.precision.is_some() => {
+            super::through_focus::lens_precision_unsupported()?
+        }
         ImagingOrLens::Lens(l) => (aperture_workflows::edof::lens_camera_design(&l)?, Some(*l)),
     };
     let mut settings = design.edof.clone().unwrap_or_default();

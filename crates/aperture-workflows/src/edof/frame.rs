@@ -172,8 +172,9 @@ impl Frame {
             settings.seed,
         )?;
         let (padding, pixel) = study_pixels(sys)?;
-        let camera =
-            StudyCamera::new(lens, sys.sampling.pupil_samples, padding, noise).with_pixel(pixel);
+        let camera = StudyCamera::new(lens, sys.sampling.pupil_samples, padding, noise)
+            .with_pixel(pixel)
+            .with_precision(sys.sampling.precision);
         camera.validate()?;
         let distances_m = match &spec.depth {
             // the layers of the map: evenly spaced in 1/z over its range (near to far)

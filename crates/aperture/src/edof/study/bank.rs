@@ -8,8 +8,8 @@ use crate::imaging::formation::FocusedLens;
 use crate::noise::NoiseModel;
 use crate::pupil::Pupil;
 use crate::restore::{
-    convolve_periodic, psnr, ssim, Deconvolver, NoiseLevel, PreparedWiener, RadialSpectrum,
-    SignalPrior, Wiener,
+    convolve_periodic_in, psnr, ssim, Deconvolver, NoiseLevel, Precision, PreparedWiener,
+    RadialSpectrum, SignalPrior, Wiener,
 };
 use ndarray::Array2;
 use rayon::prelude::*;
@@ -36,6 +36,9 @@ pub struct PsfBank {
     pub filter_psf: Array2<f64>,
     /// `(distance_m, w20_waves, folded unit-sum PSF)` per distance, in list order.
     pub entries: Vec<(f64, f64, Array2<f64>)>,
+    /// Width of the bank's transforms: the FFT PSFs, the blur and the
+    /// Wiener filter (the camera's, see the module doc).
+    pub precision: Precision,
     /// What the last scene scored needs at every noise level (shared by clones).
     cache: SceneCache,
 }
@@ -150,6 +153,7 @@ impl PsfBank {
             filter_distance_m,
             filter_psf,
             entries,
+            precision: camera.precision,
             cache: SceneCache::default(),
         })
     }
@@ -309,7 +313,10 @@ impl PsfBank {
         let blurred = self
             .entries
             .iter()
-            .map(|(_, _, psf)| Ok(convolve_periodic(scene, psf)?.mapv(|v| (v * light).max(0.0))))
+            .map(|(_, _, psf)| {
+                let blurred = convolve_periodic_in(scene, psf, self.precision)?;
+                Ok(blurred.mapv(|v| (v * light).max(0.0)))
+            })
             .collect::<Result<Vec<_>>>()?;
         let wiener = self
             .filter(scene, noise, prior)?
@@ -463,7 +470,7 @@ impl PsfBank {
             }
             StudyPrior::FitPowerLaw => SignalPrior::FitPowerLaw,
         };
-        Ok(Wiener::new(signal_prior, NoiseLevel::Model(*noise)))
+        Ok(Wiener::new(signal_prior, NoiseLevel::Model(*noise)).precision(self.precision))
     }
 
     /// The rows of [`PsfBank::score_images`] without the images.
@@ -489,6 +496,7 @@ mod tests {
     use super::*;
     use crate::dof;
     use crate::imaging::formation::FocusedLens;
+    use crate::restore::convolve_periodic;
 
     /// PSNR, SSIM, measurement and restored image of one distance.
     type Scored = (f64, f64, Array2<f64>, Array2<f64>);

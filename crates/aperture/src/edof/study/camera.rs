@@ -2,6 +2,7 @@
 //! its score rows, with the checks every entry point makes.
 
 use crate::error::{check_array, require_positive, Error, Result};
+use crate::fft::Precision;
 use crate::imaging::formation::FocusedLens;
 use crate::noise::NoiseModel;
 use ndarray::Array2;
@@ -57,6 +58,8 @@ pub struct StudyCamera {
     pub noise: NoiseModel,
     /// How a pixel samples the optical image.
     pub pixel: DetectorPixel,
+    /// Width of the study's transforms (module doc, "Precision").
+    pub precision: Precision,
 }
 
 impl StudyCamera {
@@ -68,7 +71,14 @@ impl StudyCamera {
             padding,
             noise,
             pixel: DetectorPixel::Point,
+            precision: Precision::F64,
         }
+    }
+
+    /// The same camera with the study's transforms in another precision.
+    pub fn with_precision(mut self, precision: Precision) -> Self {
+        self.precision = precision;
+        self
     }
 
     /// The same camera with another pixel model.

@@ -61,6 +61,17 @@
 //!   `[0, 1]` before scoring.
 //! * **Scores.** PSNR (dB, data range 1) and mean SSIM against the scene
 //!   ([`crate::restore::metrics`]).
+//! * **Precision** ([`StudyCamera::precision`]).
+//!   [`crate::fft::Precision::F32`] runs
+//!   the study's transforms in single precision: the FFT PSFs
+//!   ([`crate::psf::PsfEngine`] on an f32 plan; the matrix Fourier
+//!   transform of a non-FFT-exact grid stays f64), the blur
+//!   ([`crate::restore::convolve_periodic_in`]) and the Wiener filter
+//!   ([`crate::restore::Wiener::precision`]). The pupil field, the fold,
+//!   the unit-sum scale, the noise draws, the prior and the scores stay
+//!   f64. Tested on the acceptance case (tests/precision_edof_f32.rs):
+//!   each PSF within 1e-6 of its f64 peak, each restored PSNR within
+//!   0.01 dB of f64. `F64` (the default) is the reference.
 //!
 //! # Sources
 //!

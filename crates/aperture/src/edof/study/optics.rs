@@ -62,7 +62,11 @@ impl<'a> Design<'a> {
             && (m_int as usize).is_multiple_of(2)
             && m_int as usize <= MAX_FFT_GRID
         {
-            Some(crate::propagation::FocusPlan::new(n, m_int as usize)?)
+            Some(crate::propagation::FocusPlan::with_precision(
+                n,
+                m_int as usize,
+                camera.precision,
+            )?)
         } else {
             None
         };
