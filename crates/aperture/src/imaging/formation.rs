@@ -61,6 +61,12 @@
 //!    quantisation, seeded; input in units of the full well, so radiance 1
 //!    fills the well).
 //!
+//! 7. **Precision** ([`FormationOptions::precision`]). `F32` runs the
+//!    convolutions' transforms and spectrum products in single precision
+//!    (layers, masks, PSFs, the compositing, the pixel sums and the noise
+//!    stay `f64`); tested (tests/precision_formation_f32.rs) within 1e-6
+//!    of the f64 image's peak. `F64` is the default and the reference.
+//!
 //! ## Conventions
 //! - Arrays are `[row][column] = [y][x]`; the scene image is radiance in
 //!   `[0, 1]` sampled at `dx_m` in the image plane (already magnified).
@@ -70,9 +76,11 @@
 
 use crate::dof;
 use crate::error::{require_positive, Error, Result};
-use crate::imaging::{fft_convolve_same, ConvolutionSum};
+use crate::fft::real2::Pooled;
+use crate::fft::Precision;
+use crate::imaging::{fft_convolve_same_in, ConvolutionSum};
 use crate::noise::NoiseModel;
-use crate::restore::convolve_periodic;
+use crate::restore::convolve_periodic_in;
 use ndarray::{Array2, Zip};
 
 /// Largest number of layers accepted.
@@ -166,16 +174,19 @@ pub struct FormationOptions {
     pub pixel_factor: usize,
     /// Detector noise; `None` gives `measured == clean`.
     pub noise: Option<NoiseModel>,
+    /// Width of the convolutions' transforms (module doc, step 7).
+    pub precision: Precision,
 }
 
 impl Default for FormationOptions {
-    /// Occlusion on, periodic edges, pixel factor 1, no noise.
+    /// Occlusion on, periodic edges, pixel factor 1, no noise, `f64`.
     fn default() -> Self {
         FormationOptions {
             occlusion: true,
             edges: Edges::Periodic,
             pixel_factor: 1,
             noise: None,
+            precision: Precision::F64,
         }
     }
 }
@@ -440,38 +451,18 @@ fn composite(
     psf_for_w20: &dyn Fn(f64) -> Result<Array2<f64>>,
     mut layer: impl FnMut(usize) -> Option<LayerData>,
 ) -> Result<Array2<f64>> {
+    let precision = options.precision;
     let convolve = |x: &Array2<f64>, h: &Array2<f64>| match options.edges {
-        Edges::Periodic => convolve_periodic(x, h),
-        Edges::Zero => fft_convolve_same(x, h),
+        Edges::Periodic => convolve_periodic_in(x, h, precision),
+        Edges::Zero => fft_convolve_same_in(x, h, precision),
     };
-    let mut acc = Array2::<f64>::zeros(shape);
     if !options.occlusion {
-        // the plain sum: layer spectra times OTFs are summed and transformed
-        // back once (a new sum is started when a larger PSF arrives)
-        let mut sum: Option<ConvolutionSum> = None;
-        for (k, &w20) in w20s.iter().enumerate() {
-            let Some(data) = layer(k) else { continue };
-            let psf = checked_psf(psf_for_w20(w20)?, shape, w20)?;
-            let (pr, pc) = psf.dim();
-            let fits = sum.as_ref().is_some_and(|s| {
-                let (mr, mc) = s.max_kernel();
-                pr <= mr && pc <= mc
-            });
-            if !fits {
-                if let Some(mut s) = sum.take() {
-                    acc += &s.finish();
-                }
-                sum = Some(ConvolutionSum::new(shape, psf.dim(), options.edges)?);
-            }
-            if let Some(s) = sum.as_mut() {
-                s.add(&data.weighted, &psf)?;
-            }
-        }
-        if let Some(mut s) = sum {
-            acc += &s.finish();
-        }
-        return Ok(acc);
+        return match precision {
+            Precision::F64 => plain_sum::<f64>(shape, w20s, options, psf_for_w20, &mut layer),
+            Precision::F32 => plain_sum::<f32>(shape, w20s, options, psf_for_w20, &mut layer),
+        };
     }
+    let mut acc = Array2::<f64>::zeros(shape);
     for (k, &w20) in w20s.iter().enumerate() {
         let Some(data) = layer(k) else { continue };
         let psf = checked_psf(psf_for_w20(w20)?, shape, w20)?;
@@ -481,6 +472,42 @@ fn composite(
             .and(&light)
             .and(&cover)
             .for_each(|a, &l, &c| *a = *a * (1.0 - c).clamp(0.0, 1.0) + l);
+    }
+    Ok(acc)
+}
+
+/// The plain sum `Σ_k (α_k·x_k) ⊛ h_k` without occlusion, on transforms of
+/// precision `T`: layer spectra times OTFs are summed and transformed back
+/// once (a new sum is started when a larger PSF arrives).
+fn plain_sum<T: Pooled>(
+    shape: (usize, usize),
+    w20s: &[f64],
+    options: &FormationOptions,
+    psf_for_w20: &dyn Fn(f64) -> Result<Array2<f64>>,
+    layer: &mut dyn FnMut(usize) -> Option<LayerData>,
+) -> Result<Array2<f64>> {
+    let mut acc = Array2::<f64>::zeros(shape);
+    let mut sum: Option<ConvolutionSum<T>> = None;
+    for (k, &w20) in w20s.iter().enumerate() {
+        let Some(data) = layer(k) else { continue };
+        let psf = checked_psf(psf_for_w20(w20)?, shape, w20)?;
+        let (pr, pc) = psf.dim();
+        let fits = sum.as_ref().is_some_and(|s| {
+            let (mr, mc) = s.max_kernel();
+            pr <= mr && pc <= mc
+        });
+        if !fits {
+            if let Some(mut s) = sum.take() {
+                acc += &s.finish();
+            }
+            sum = Some(ConvolutionSum::new_in(shape, psf.dim(), options.edges)?);
+        }
+        if let Some(s) = sum.as_mut() {
+            s.add(&data.weighted, &psf)?;
+        }
+    }
+    if let Some(mut s) = sum {
+        acc += &s.finish();
     }
     Ok(acc)
 }

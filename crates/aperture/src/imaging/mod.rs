@@ -28,7 +28,7 @@ use ndarray::Array2;
 /// use, in GB (10^9 bytes).
 pub const CONVOLVE_LIMIT_GB: f64 = 4.0;
 
-use fft_plan::{check_array_fast, smooth_len, RealFft2, RowSpectra, WorkBuf};
+use fft_plan::{check_array_fast, smooth_len, Pooled, RealFft2, RowSpectra, WorkBuf};
 use formation::Edges;
 
 /// The centred `rows × cols` part of `a` (at most `a` itself) and the
@@ -60,9 +60,29 @@ pub fn centre_crop(a: &Array2<f64>, rows: usize, cols: usize) -> (Array2<f64>, (
 /// [`Error::MemoryLimit`] when the work buffers would exceed
 /// [`CONVOLVE_LIMIT_GB`].
 pub fn fft_convolve_same(image: &Array2<f64>, kernel: &Array2<f64>) -> Result<Array2<f64>> {
+    fft_convolve_same_in(image, kernel, crate::fft::Precision::F64)
+}
+
+/// [`fft_convolve_same`] with the transforms in `precision` (image, kernel
+/// and result `f64`; `F32` rounds the spectra to `f32`).
+///
+/// # Errors
+/// As [`fft_convolve_same`].
+pub fn fft_convolve_same_in(
+    image: &Array2<f64>,
+    kernel: &Array2<f64>,
+    precision: crate::fft::Precision,
+) -> Result<Array2<f64>> {
     check_array_fast("image", image)?;
     check_array_fast("kernel", kernel)?;
-    let mut sum = ConvolutionSum::new(image.dim(), kernel.dim(), Edges::Zero)?;
+    match precision {
+        crate::fft::Precision::F64 => convolve_same_with::<f64>(image, kernel),
+        crate::fft::Precision::F32 => convolve_same_with::<f32>(image, kernel),
+    }
+}
+
+fn convolve_same_with<T: Pooled>(image: &Array2<f64>, kernel: &Array2<f64>) -> Result<Array2<f64>> {
+    let mut sum = ConvolutionSum::<T>::new_in(image.dim(), kernel.dim(), Edges::Zero)?;
     sum.add(image, kernel)?;
     Ok(sum.finish())
 }
@@ -107,15 +127,15 @@ pub fn fft_convolve_same(image: &Array2<f64>, kernel: &Array2<f64>) -> Result<Ar
 /// assert!(err < 1e-10);
 /// # Ok::<(), aperture::Error>(())
 /// ```
-pub struct ConvolutionSum {
-    plan: RealFft2,
+pub struct ConvolutionSum<T: Pooled = f64> {
+    plan: RealFft2<T>,
     edges: Edges,
     shape: (usize, usize),
     max_kernel: (usize, usize),
     /// Sum of the product spectra (half spectrum, `[kx][ky]`).
-    acc: WorkBuf,
-    layer_rows: RowSpectra,
-    kernel_rows: RowSpectra,
+    acc: WorkBuf<T>,
+    layer_rows: RowSpectra<T>,
+    kernel_rows: RowSpectra<T>,
     /// Grid rows of the layers, `0..rows`.
     image_rows: Vec<usize>,
     terms: usize,
@@ -123,13 +143,36 @@ pub struct ConvolutionSum {
 
 impl ConvolutionSum {
     /// Plans the sum for layers of `shape` and kernels up to `max_kernel`
-    /// (for `Edges::Periodic`, up to `shape`).
+    /// (for `Edges::Periodic`, up to `shape`), in `f64`.
     ///
     /// # Errors
     /// [`Error::InvalidInput`] for an empty shape or kernel shape, or a
     /// periodic kernel shape larger than the image; [`Error::MemoryLimit`]
     /// when the work buffers would exceed [`CONVOLVE_LIMIT_GB`].
     pub fn new(shape: (usize, usize), max_kernel: (usize, usize), edges: Edges) -> Result<Self> {
+        Self::planned(shape, max_kernel, edges, RealFft2::new)
+    }
+}
+
+impl<T: Pooled> ConvolutionSum<T> {
+    /// As [`ConvolutionSum::new`], with the transforms and the summed
+    /// spectrum in precision `T` (`f32`: layers, kernels and the result
+    /// stay `f64`, the spectra are rounded to `f32`).
+    ///
+    /// # Errors
+    /// As [`ConvolutionSum::new`].
+    pub fn new_in(shape: (usize, usize), max_kernel: (usize, usize), edges: Edges) -> Result<Self> {
+        Self::planned(shape, max_kernel, edges, RealFft2::<T>::new_in)
+    }
+
+    /// The checks of [`ConvolutionSum::new`], then the sum on the grid
+    /// planned by `plan(rows, cols)`.
+    fn planned(
+        shape: (usize, usize),
+        max_kernel: (usize, usize),
+        edges: Edges,
+        plan: fn(usize, usize) -> RealFft2<T>,
+    ) -> Result<Self> {
         let (r, c) = shape;
         let (kr, kc) = max_kernel;
         if r == 0 || c == 0 {
@@ -159,10 +202,13 @@ impl ConvolutionSum {
                 (r, c)
             }
         };
-        // the summed half spectrum, the packed layer rows, the output
+        // the summed half spectrum, the packed layer rows (complex of T),
+        // the output (f64)
         let half = pc / 2 + 1;
-        let bytes =
-            16.0 * (half * pr) as f64 + 16.0 * (pr.div_ceil(2) * pc) as f64 + 8.0 * (r * c) as f64;
+        let complex = 2.0 * std::mem::size_of::<T>() as f64;
+        let bytes = complex * (half * pr) as f64
+            + complex * (pr.div_ceil(2) * pc) as f64
+            + 8.0 * (r * c) as f64;
         if bytes / 1e9 > CONVOLVE_LIMIT_GB {
             return Err(Error::MemoryLimit {
                 what: format!("convolution on a {pr}×{pc} padded grid"),
@@ -170,7 +216,7 @@ impl ConvolutionSum {
                 limit_gb: CONVOLVE_LIMIT_GB,
             });
         }
-        let plan = RealFft2::new(pr, pc);
+        let plan = plan(pr, pc);
         let acc = plan.work_spectrum();
         Ok(ConvolutionSum {
             plan,
@@ -353,7 +399,7 @@ impl ConvolutionSum {
                     }
                 } else {
                     for ((a, x), h) in acc.iter_mut().zip(xb.iter()).zip(hb.iter()) {
-                        *a += x * h;
+                        *a = *a + x * h;
                     }
                 }
                 (0.0, 0.0)

@@ -402,6 +402,7 @@ impl PsfBank {
             // artefact rather than the optics
             &FormationOptions {
                 occlusion: false,
+                precision: self.precision,
                 ..FormationOptions::default()
             },
             &psf_for,
