@@ -379,7 +379,7 @@ impl<'a, O: LinearOperator> Solver<'a, O> {
     /// `‖A·x − y‖²`.
     fn residual_sq(&mut self) -> f64 {
         self.op.apply(&self.x, &mut self.ybuf);
-        crate::ordered::sum_pairs(&self.ybuf, &self.y, |a, b| (a - b) * (a - b))
+        crate::ordered::sum_pairs(&self.ybuf, self.y, |a, b| (a - b) * (a - b))
     }
 }
 
