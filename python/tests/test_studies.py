@@ -85,3 +85,26 @@ def test_report_writes_the_page_and_returns_report_json(tmp_path, clear_f2):
     assert "<html" in html and "clear_f2" in html
     on_disk = json.loads((tmp_path / "out" / "report.json").read_text())
     assert on_disk == r.to_dict()
+
+
+def test_edof_study_in_f32_is_within_a_hundredth_of_a_db_of_f64():
+    # a small study (64² crop, one regime, few search steps): f32 transforms move each
+    # restored PSNR by well under 0.01 dB (docs/design-file.md, [sampling] precision)
+    d = aperture.Design.from_toml(EXAMPLES / "edof.toml").with_(
+        **{
+            "edof.scene_size": 64,
+            "edof.optimise_steps": 3,
+            "edof.designs": ["clear", "cubic"],
+            "edof.regimes_full_well_e": [1000],
+            "edof.regimes_read_noise_e": [3],
+        }
+    )
+    f64 = aperture.edof.study(d)
+    f32 = aperture.edof.study(d, precision="f32")
+    a = {x["kind"]: x["worst_psnr_db"] for x in f64.designs}
+    b = {x["kind"]: x["worst_psnr_db"] for x in f32.designs}
+    assert a.keys() == b.keys() == {"clear", "cubic"}
+    for k in a:
+        assert abs(a[k] - b[k]) < 0.01, (k, a[k], b[k])
+    with pytest.raises(ValueError, match="precision"):
+        aperture.edof.study(d, precision="f16")
