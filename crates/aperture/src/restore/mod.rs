@@ -76,11 +76,10 @@ pub(crate) use crate::fft::real2::Rfft2 as Fft2;
 use crate::fft::real2::{Pooled, RealFft2, RowSpectra, WorkBuf, TILE};
 pub use crate::fft::Precision;
 
-/// Samples per block of the parallel sums over images: fixed, and the
-/// blocks' sums added in block order, so every sum is the same whatever the
-/// thread count or work stealing (rayon's `sum`/`reduce` associate as the
-/// work happens to split).
-pub(crate) const ORDERED_BLOCK: usize = 4096;
+/// Samples per block of the parallel sums over images: the block of
+/// [`crate::ordered`], whose fixed association (blocks added in order)
+/// every sum here follows, whatever the thread count.
+pub(crate) const ORDERED_BLOCK: usize = crate::ordered::BLOCK;
 use ndarray::Array2;
 use num_complex::Complex;
 use rayon::prelude::*;
