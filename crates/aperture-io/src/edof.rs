@@ -126,9 +126,9 @@ pub struct EdofSettings {
     pub log_asphere_span_waves: (f64, f64),
     /// Candidates per searched parameter.
     pub optimise_steps: usize,
-    /// Regime sweep: full wells (e⁻).
+    /// Regime sweep: full wells (e⁻); empty skips the sweep.
     pub regimes_full_well_e: Vec<f64>,
-    /// Regime sweep: read noises (e⁻).
+    /// Regime sweep: read noises (e⁻); empty skips the sweep.
     pub regimes_read_noise_e: Vec<f64>,
     /// Re-choose the searched parameters per regime.
     pub regimes_reoptimise: bool,
@@ -260,14 +260,12 @@ impl Check<'_> {
     ) -> Option<Vec<f64>> {
         let s = v.as_ref()?;
         let xs = s.get_ref();
-        if xs.is_empty()
-            || xs.len() > 32
-            || xs.iter().any(|x| !(x.is_finite() && *x >= lo && *x <= hi))
-        {
+        // an empty list is allowed: it skips the regime sweep
+        if xs.len() > 32 || xs.iter().any(|x| !(x.is_finite() && *x >= lo && *x <= hi)) {
             self.bad(
                 key,
                 s,
-                format!("{xs:?} must list 1 to 32 values in {lo}..={hi} e⁻"),
+                format!("{xs:?} must list at most 32 values in {lo}..={hi} e⁻ (an empty list skips the noise-regime sweep)"),
             );
             return None;
         }

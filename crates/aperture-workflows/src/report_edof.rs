@@ -88,7 +88,9 @@ fn camera(d: &Design) -> WorkflowResult<StudyCamera> {
     let noise = NoiseModel::new(NOISE.0, NOISE.1, NOISE.2, NOISE.3)?;
     let (padding, pixel) = crate::edof::study_pixels(s)?;
     let samples = s.sampling.pupil_samples.clamp(128, 256);
-    Ok(StudyCamera::new(lens, samples, padding, noise).with_pixel(pixel))
+    Ok(StudyCamera::new(lens, samples, padding, noise)
+        .with_pixel(pixel)
+        .with_precision(s.sampling.precision))
 }
 
 /// Runs the study on the designs (monochromatic ones; the first sets the scene grid).

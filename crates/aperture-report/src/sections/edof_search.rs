@@ -37,9 +37,14 @@ pub fn section(study: &EdofStudy, scene_note: &str) -> ReportResult<ReportSectio
     if let Some(fig) = search_figure(study)? {
         blocks.push(fig);
     }
-    files.push(("edof_regimes.csv".into(), study.regimes_csv().into_bytes()));
-    blocks.push(regime_figure(study)?);
-    blocks.push(regime_table(study));
+    let st = &study.frame.settings;
+    if st.regimes_full_well_e.is_empty() || st.regimes_read_noise_e.is_empty() {
+        blocks.push(Block::Text("The noise-regime sweep was not run: the design's [edof] section gives an empty regimes_full_well_e or regimes_read_noise_e list.".into()));
+    } else {
+        files.push(("edof_regimes.csv".into(), study.regimes_csv().into_bytes()));
+        blocks.push(regime_figure(study)?);
+        blocks.push(regime_table(study));
+    }
     blocks.push(sample_images(study, &mut files)?);
     Ok(ReportSection {
         section: Section {

@@ -60,6 +60,10 @@ pub(super) fn sweep(
     }
     let per_cell: usize = candidates.iter().map(|c| 1 + alternatives(c)).sum();
     let n_cells = st.regimes_full_well_e.len() * st.regimes_read_noise_e.len();
+    if n_cells == 0 {
+        // an empty list in the settings: the sweep is not run
+        return Ok(Vec::new());
+    }
     progress.stage("noise regimes", (n_cells * per_cell) as u64);
     // (cell, bank): 0 the design's own bank, k ≥ 1 its alternative k − 1
     let jobs: Vec<(usize, usize)> = cells
