@@ -32,7 +32,8 @@ def study(design, scene=None, depth=None, *, progress: bool = False, precision=N
 
     Returns a :class:`aperture.Result` with the fields of edof's
     summary.json (``.designs`` with each design's searched parameters and
-    worst-case PSNR/SSIM, ``.regimes``, ``.gains``, …).
+    worst-case PSNR/SSIM, ``.regime_map`` (empty when the ``[edof]``
+    regimes lists are), ``.gain_db``, …).
 
     Example:
         >>> s = aperture.edof.study(aperture.Design.from_toml("examples/edof_camera.toml"))

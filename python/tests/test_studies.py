@@ -108,3 +108,20 @@ def test_edof_study_in_f32_is_within_a_hundredth_of_a_db_of_f64():
         assert abs(a[k] - b[k]) < 0.01, (k, a[k], b[k])
     with pytest.raises(ValueError, match="precision"):
         aperture.edof.study(d, precision="f16")
+
+
+def test_edof_study_with_an_empty_regimes_list_skips_the_sweep_only():
+    # docs/design-file.md: an empty regimes list skips the noise-regime sweep;
+    # every nominal number stays the one of the study with the sweep
+    small = {
+        "edof.scene_size": 64,
+        "edof.optimise_steps": 3,
+        "edof.designs": ["clear", "stopped_optimal"],
+        "edof.regimes_read_noise_e": [3],
+    }
+    base = aperture.Design.from_toml(EXAMPLES / "edof.toml")
+    swept = aperture.edof.study(base.with_(**small, **{"edof.regimes_full_well_e": [1000]}))
+    nominal = aperture.edof.study(base.with_(**small, **{"edof.regimes_full_well_e": []}))
+    assert len(swept.regime_map) == 1 and nominal.regime_map == []
+    assert swept.designs == nominal.designs
+    assert swept.gain_db == nominal.gain_db
