@@ -37,8 +37,8 @@ pub fn section(study: &EdofStudy, scene_note: &str) -> ReportResult<ReportSectio
     if let Some(fig) = search_figure(study)? {
         blocks.push(fig);
     }
-    let st = &study.frame.settings;
-    if st.regimes_full_well_e.is_empty() || st.regimes_read_noise_e.is_empty() {
+    // no regime rows: an empty regimes list skipped the sweep
+    if study.regimes.is_empty() {
         blocks.push(Block::Text("The noise-regime sweep was not run: the design's [edof] section gives an empty regimes_full_well_e or regimes_read_noise_e list.".into()));
     } else {
         files.push(("edof_regimes.csv".into(), study.regimes_csv().into_bytes()));
