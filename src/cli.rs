@@ -140,9 +140,10 @@ pub struct PsfArgs {
     /// A lens design ([lens]): the field angle in degrees (default: its first).
     #[arg(long, allow_hyphen_values = true)]
     pub field_deg: Option<f64>,
-    /// A lens design ([lens]): samples across its OPD map and the FFT pupil.
-    #[arg(long, default_value_t = aperture_workflows::lens_imaging::DEFAULT_OPD_SAMPLES)]
-    pub opd_samples: usize,
+    /// A lens design ([lens]): samples across its OPD map and the FFT pupil
+    /// (default: 128, raised as far as the wavefront needs, up to 2048).
+    #[arg(long)]
+    pub opd_samples: Option<usize>,
     /// FFT precision of an imaging design, overriding its `[sampling] precision`
     /// (f32: single-precision transforms, f64 inputs, sums and outputs).
     #[arg(long, value_parser = ["f64", "f32"])]
@@ -169,9 +170,10 @@ pub struct ThroughFocusArgs {
     /// A lens design ([lens]): the field angle in degrees (default: its first).
     #[arg(long, allow_hyphen_values = true)]
     pub field_deg: Option<f64>,
-    /// A lens design ([lens]): samples across its OPD map and the FFT pupil.
-    #[arg(long, default_value_t = aperture_workflows::lens_imaging::DEFAULT_OPD_SAMPLES)]
-    pub opd_samples: usize,
+    /// A lens design ([lens]): samples across its OPD map and the FFT pupil
+    /// (default: 128, raised as far as the wavefront needs, up to 2048).
+    #[arg(long)]
+    pub opd_samples: Option<usize>,
     /// FFT precision of an imaging design, overriding its `[sampling] precision`
     /// (f32: single-precision transforms, f64 inputs, sums and outputs).
     #[arg(long, value_parser = ["f64", "f32"])]
@@ -421,9 +423,10 @@ pub struct LensArgs {
     /// Pupil sampling of the spots.
     #[arg(long, value_enum, default_value = "uniform")]
     pub sampling: aperture_workflows::lens::PupilSampling,
-    /// Samples across the OPD map and the FFT pupil.
-    #[arg(long, default_value_t = 128)]
-    pub opd_samples: usize,
+    /// Samples across the OPD map and the FFT pupil (default: 128, raised as
+    /// far as the wavefront needs, up to 2048).
+    #[arg(long)]
+    pub opd_samples: Option<usize>,
     /// Output folder.
     #[arg(long, default_value = "lens-out")]
     pub out: PathBuf,

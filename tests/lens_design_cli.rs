@@ -236,3 +236,44 @@ fn edof_of_a_lens_design_studies_the_traced_lens() {
         .stderr_has(&["edof.designs", "design"]);
     assert!(!out2.exists());
 }
+
+#[test]
+fn a_steep_lens_wavefront_is_resolved_without_the_flag_and_refused_with_too_few() {
+    let dir = tmp();
+    let singlet = example("singlet_lac9.toml");
+    // at its paraxial image plane the singlet's OPD steps 0.52 wave per
+    // sample at 128: the sampling is raised when none is given
+    let r = aperture_in(
+        dir.path(),
+        &[
+            "lens",
+            s(&singlet),
+            "--out",
+            s(&dir.path().join("l")),
+            "--json",
+        ],
+    );
+    r.expect_code(0);
+    let n = json(&r.stdout)["opd"]["samples"].as_u64().unwrap();
+    assert!(n > 128 && n.is_multiple_of(8), "{n}");
+    let r = aperture_in(
+        dir.path(),
+        &[
+            "psf",
+            s(&singlet),
+            "--out",
+            s(&dir.path().join("p")),
+            "--json",
+        ],
+    );
+    r.expect_code(0);
+    assert_eq!(json(&r.stdout)["design"]["pupil_samples"].as_u64(), Some(n));
+    let out = dir.path().join("refused");
+    let r = aperture_in(
+        dir.path(),
+        &["psf", s(&singlet), "--out", s(&out), "--opd-samples", "128"],
+    );
+    r.expect_code(2);
+    assert!(r.stderr.contains("use --opd-samples >= "), "{}", r.stderr);
+    assert!(!out.exists());
+}

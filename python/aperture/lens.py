@@ -17,6 +17,16 @@ from . import _native
 from ._result import Result, table
 
 
+def _samples(opd_samples):
+    """``opd_samples`` for the native layer: ``None`` (chosen) or a count."""
+    if opd_samples is None:
+        return None
+    n = int(opd_samples)
+    if n < 0:
+        raise ValueError(f"invalid opd_samples = {n}: use 8..=2048 samples across the pupil, or None to have it chosen")
+    return n
+
+
 def _text(design) -> tuple[str, str]:
     """(TOML text, default name) of a path or of TOML text."""
     if isinstance(design, PathLike) or (isinstance(design, str) and "\n" not in design and "[lens]" not in design):
@@ -27,7 +37,7 @@ def _text(design) -> tuple[str, str]:
     raise TypeError(f"design must be a path or TOML text, not {type(design).__name__}")
 
 
-def trace(design, rays: int = 128, sampling: str = "uniform", opd_samples: int = 128) -> Result:
+def trace(design, rays: int = 128, sampling: str = "uniform", opd_samples: int | None = None) -> Result:
     """Traces a lens design (``aperture lens``).
 
     Returns a :class:`aperture.Result` with the fields of summary.json
@@ -39,7 +49,10 @@ def trace(design, rays: int = 128, sampling: str = "uniform", opd_samples: int =
     and ``.psf`` (unit sum), and the table ``.mtf``.
 
     ``rays`` is the number of samples across the pupil (hexapolar:
-    ``rays // 2`` rings).
+    ``rays // 2`` rings). ``opd_samples`` is the number across the OPD map
+    and the FFT pupil; ``None`` starts at 128 and raises it until the
+    wavefront is resolved (at most 2048), a number is used as given and
+    refused (``ValueError``) if the wavefront is undersampled on it.
 
     Example:
         >>> r = aperture.lens.trace("examples/cooke_triplet.toml")
@@ -47,7 +60,7 @@ def trace(design, rays: int = 128, sampling: str = "uniform", opd_samples: int =
         49.9998
     """
     text, name = _text(design)
-    summary, opd, psf, mtf = _native.lens_trace_native(text, name, rays, sampling, opd_samples)
+    summary, opd, psf, mtf = _native.lens_trace_native(text, name, rays, sampling, _samples(opd_samples))
     return Result(json.loads(summary), opd_waves=opd, psf=psf, mtf=table(mtf))
 
 
@@ -69,7 +82,7 @@ def scale(design, scales, f_numbers, field_deg: float = 0.0, rays: int = 128) ->
     return Result(json.loads(summary))
 
 
-def psf(design, field_deg: float | None = None, opd_samples: int = 128, max_memory_gb: float = 8.0):
+def psf(design, field_deg: float | None = None, opd_samples: int | None = None, max_memory_gb: float = 8.0):
     """The lens as an imaging design (``aperture psf LENS.toml``): the
     polychromatic PSF at one field angle, the incoherent sum over the lens's
     wavelengths with its ``[lens] weights``, each wavelength's own traced OPD
@@ -89,11 +102,11 @@ def psf(design, field_deg: float | None = None, opd_samples: int = 128, max_memo
     """
     text, name = _text(design)
     fd = None if field_deg is None else float(field_deg)
-    return _native.lens_psf_native(text, name, fd, int(opd_samples), float(max_memory_gb))
+    return _native.lens_psf_native(text, name, fd, _samples(opd_samples), float(max_memory_gb))
 
 
 def through_focus(design, w20_waves=None, dz_um=None, field_deg: float | None = None,
-                  opd_samples: int = 128, monochromatic: bool = False, max_memory_gb: float = 8.0):
+                  opd_samples: int | None = None, monochromatic: bool = False, max_memory_gb: float = 8.0):
     """The lens through focus (``aperture through-focus LENS.toml``): planes
     as W20 in waves of the primary wavelength or as image-plane shifts Δz in
     µm (W20 = Δz/(8N²λ₀)), exactly one of the two. With several wavelengths
@@ -112,7 +125,7 @@ def through_focus(design, w20_waves=None, dz_um=None, field_deg: float | None = 
     w = None if w20_waves is None else [float(x) for x in w20_waves]
     dz = None if dz_um is None else [float(x) for x in dz_um]
     fd = None if field_deg is None else float(field_deg)
-    return _native.lens_through_focus_native(text, name, w, dz, fd, int(opd_samples),
+    return _native.lens_through_focus_native(text, name, w, dz, fd, _samples(opd_samples),
                                              bool(monochromatic), float(max_memory_gb))
 
 

@@ -45,14 +45,14 @@ type Traced = (String, Py<PyArray2<f64>>, Py<PyArray2<f64>>, String);
 
 /// Native `lens.trace`: (summary JSON, OPD map in waves, PSF, mtf.csv text).
 #[pyfunction]
-#[pyo3(signature = (text, name, rays=128, sampling="uniform", opd_samples=128))]
+#[pyo3(signature = (text, name, rays=128, sampling="uniform", opd_samples=None))]
 pub fn lens_trace_native(
     py: Python<'_>,
     text: String,
     name: String,
     rays: usize,
     sampling: &str,
-    opd_samples: usize,
+    opd_samples: Option<usize>,
 ) -> PyResult<Traced> {
     let sampling = match sampling {
         "uniform" => PupilSampling::Uniform,
@@ -115,7 +115,7 @@ pub fn lens_scale_native(
 
 /// The pupil of a lens design as the library takes it (`field_deg = None`:
 /// the lens's first field angle; padding Q = 2).
-fn pupil_spec(field_deg: Option<f64>, opd_samples: usize) -> LensPupilSpec {
+fn pupil_spec(field_deg: Option<f64>, opd_samples: Option<usize>) -> LensPupilSpec {
     LensPupilSpec {
         field_deg,
         opd_samples,
@@ -126,13 +126,13 @@ fn pupil_spec(field_deg: Option<f64>, opd_samples: usize) -> LensPupilSpec {
 /// Native `lens.psf`: the polychromatic PSF at one field angle (`aperture
 /// psf LENS.toml`).
 #[pyfunction]
-#[pyo3(signature = (text, name, field_deg=None, opd_samples=128, max_memory_gb=8.0))]
+#[pyo3(signature = (text, name, field_deg=None, opd_samples=None, max_memory_gb=8.0))]
 pub fn lens_psf_native(
     py: Python<'_>,
     text: String,
     name: String,
     field_deg: Option<f64>,
-    opd_samples: usize,
+    opd_samples: Option<usize>,
     max_memory_gb: f64,
 ) -> PyResult<Psf> {
     let p = compute(py, move || {
@@ -148,7 +148,7 @@ pub fn lens_psf_native(
 /// Native `lens.through_focus`: planes as W20 (waves of the primary
 /// wavelength) or image-plane shifts (µm), exactly one of the two.
 #[pyfunction]
-#[pyo3(signature = (text, name, w20_waves=None, dz_um=None, field_deg=None, opd_samples=128, monochromatic=false, max_memory_gb=8.0))]
+#[pyo3(signature = (text, name, w20_waves=None, dz_um=None, field_deg=None, opd_samples=None, monochromatic=false, max_memory_gb=8.0))]
 #[allow(clippy::too_many_arguments)]
 pub fn lens_through_focus_native(
     py: Python<'_>,
@@ -157,7 +157,7 @@ pub fn lens_through_focus_native(
     w20_waves: Option<Vec<f64>>,
     dz_um: Option<Vec<f64>>,
     field_deg: Option<f64>,
-    opd_samples: usize,
+    opd_samples: Option<usize>,
     monochromatic: bool,
     max_memory_gb: f64,
 ) -> PyResult<ThroughFocus> {

@@ -155,3 +155,18 @@ regimes_read_noise_e = [3]
 
 def traced_f_number():
     return aperture.lens.trace(COOKE).f_number
+
+
+def test_opd_sampling_is_chosen_when_not_given_and_checked_when_given():
+    singlet = EXAMPLES / "singlet_lac9.toml"
+    # 128 samples do not resolve the singlet's wavefront at its paraxial focus
+    with pytest.raises(ValueError, match="use --opd-samples >= "):
+        aperture.lens.psf(singlet, opd_samples=128)
+    with pytest.raises(ValueError, match="opd_samples"):
+        aperture.lens.psf(singlet, opd_samples=-1)
+    r = aperture.lens.trace(singlet, rays=16)
+    n = r.opd["samples"]
+    assert n > 128 and n % 8 == 0
+    chosen = aperture.lens.psf(singlet)
+    given = aperture.lens.psf(singlet, opd_samples=n)
+    np.testing.assert_array_equal(chosen.data, given.data)

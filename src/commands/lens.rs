@@ -125,7 +125,7 @@ pub fn scale(a: &LensScaleArgs) -> Result<()> {
 /// How `psf`, `through-focus` and `report` turn a lens design into a pupil.
 pub(super) fn lens_pupil(
     field_deg: Option<f64>,
-    opd_samples: usize,
+    opd_samples: Option<usize>,
 ) -> aperture_workflows::lens_imaging::LensPupilSpec {
     aperture_workflows::lens_imaging::LensPupilSpec {
         field_deg,

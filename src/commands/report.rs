@@ -80,10 +80,7 @@ fn load(paths: &[std::path::PathBuf]) -> Result<Loaded> {
             let lens = aperture_io::lens::load(p)?;
             let mut d = aperture_workflows::lens_imaging::imaging_design(
                 &lens,
-                &super::lens::lens_pupil(
-                    None,
-                    aperture_workflows::lens_imaging::DEFAULT_OPD_SAMPLES,
-                ),
+                &super::lens::lens_pupil(None, None),
             )?;
             // the lens file's [edof] drives the report's EDOF search on the traced lens
             d.edof = lens.edof.clone();

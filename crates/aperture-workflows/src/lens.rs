@@ -48,8 +48,9 @@ pub struct LensSpec {
     pub rays: usize,
     /// Sampling of the spots.
     pub sampling: PupilSampling,
-    /// Samples across the OPD map and the FFT pupil (≥ 8).
-    pub opd_samples: usize,
+    /// Samples across the OPD map and the FFT pupil (8..=2048); `None`:
+    /// chosen ([`crate::lens_imaging::resolve_opd_samples`]).
+    pub opd_samples: Option<usize>,
     /// Zero-padding Q of the PSF (image sample λN/Q).
     pub padding: f64,
 }
@@ -272,14 +273,7 @@ fn check_spec(spec: &LensSpec) -> WorkflowResult<()> {
             "use 3..=4096 samples across the pupil",
         ));
     }
-    if !(8..=2048).contains(&spec.opd_samples) {
-        return Err(WorkflowError::invalid(
-            "--opd-samples",
-            spec.opd_samples,
-            "use 8..=2048",
-        ));
-    }
-    Ok(())
+    crate::lens_imaging::check_opd_samples(spec.opd_samples)
 }
 
 fn sampling_of(spec: &LensSpec) -> Sampling {
@@ -472,32 +466,26 @@ fn focus_scan(
         .collect()
 }
 
-/// The OPD of the first field at the primary wavelength, and its FFT PSF.
+/// The OPD of the first field at the primary wavelength, and its FFT PSF,
+/// on the OPD sampling of `spec` or the one chosen to resolve it.
 fn wavefront(spec: &LensSpec, fo: &FirstOrder) -> WorkflowResult<(OpdSummary, Array2<f64>, Psf)> {
     let lens = &spec.design.lens;
-    let (field, lam, n) = (
-        lens.field_angles_deg[0],
-        lens.primary_wavelength_nm,
-        spec.opd_samples,
-    );
-    let map = opd_map(lens, fo, field, lam, n, 0.0)?;
-    let data = Array2::from_shape_vec((n, n), map.waves.clone()).expect("n × n samples");
-    let pupil = Pupil::circle().with(PhaseTerm::Map(crate::lens_imaging::phase_map(&map)));
-    let sys = System::new(
-        lam * 1e-9,
-        fo.efl_mm.abs() * 1e-3,
-        fo.f_number,
-        pupil,
-        n,
-        spec.padding,
-    );
-    check_system_sampling(&sys, 0.0).map_err(|e| {
-        WorkflowError::invalid(
-            "--opd-samples",
+    let (field, lam) = (lens.field_angles_deg[0], lens.primary_wavelength_nm);
+    let what = format!("{} at {field}° and {lam} nm", spec.design.name);
+    let ((map, sys), n) = crate::lens_imaging::resolve_opd_samples(spec.opd_samples, &what, |n| {
+        let map = opd_map(lens, fo, field, lam, n, 0.0)?;
+        let pupil = Pupil::circle().with(PhaseTerm::Map(crate::lens_imaging::phase_map(&map)));
+        let sys = System::new(
+            lam * 1e-9,
+            fo.efl_mm.abs() * 1e-3,
+            fo.f_number,
+            pupil,
             n,
-            format!("the lens's wavefront is not resolved: {e}; raise --opd-samples"),
-        )
+            spec.padding,
+        );
+        Ok(check_system_sampling(&sys, 0.0).map(|()| (map, sys)))
     })?;
+    let data = Array2::from_shape_vec((n, n), map.waves.clone()).expect("n × n samples");
     let psf = system_psf(&sys, 0.0)?;
     let opd = OpdSummary {
         field_deg: field,

@@ -6,10 +6,11 @@
 //! to the reference sphere centred on the chief ray at the prescription's
 //! image plane, piston removed, tilt kept) becomes a user phase map
 //! (`PhaseTerm::Map`, waves) of a clear circular pupil, with the lens's EFL
-//! as focal length and its paraxial working f-number `N`; the core's
-//! phase-sampling check then refuses a map whose phase steps exceed half a
-//! wave between pupil samples (the PSF would alias), naming
-//! `--opd-samples`. Through focus, the core's defocus `W20 = Δz/(8N²λ)` is
+//! as focal length and its paraxial working f-number `N`. The core's
+//! phase-sampling check (no step over half a wave between pupil samples,
+//! else the PSF aliases) then either raises the map's sampling, when the
+//! user gave none ([`resolve_opd_samples`]), or refuses the given one,
+//! naming `--opd-samples`. Through focus, the core's defocus `W20 = Δz/(8N²λ)` is
 //! added to this map (Brady §10.2).
 //!
 //! Monochromatic designs ([`imaging_design`]) are at the primary wavelength.
@@ -50,16 +51,21 @@ use aperture_lens::opd::{chief_point_mm, opd_map, opd_map_about, OpdMap, Referen
 use aperture_lens::paraxial::{first_order, FirstOrder};
 use ndarray::Array2;
 
-/// Default samples across the OPD map and the FFT pupil.
+/// Default samples across the OPD map and the FFT pupil, and where the
+/// automatic choice ([`resolve_opd_samples`]) starts.
 pub const DEFAULT_OPD_SAMPLES: usize = 128;
+
+/// Most samples across the OPD map, given or chosen.
+pub const MAX_OPD_SAMPLES: usize = 2048;
 
 /// How a lens becomes a pupil.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LensPupilSpec {
     /// Field angle, degrees (`None`: the lens's first field angle).
     pub field_deg: Option<f64>,
-    /// Samples across the OPD map, which is the FFT pupil (8..=2048).
-    pub opd_samples: usize,
+    /// Samples across the OPD map, which is the FFT pupil (8..=2048);
+    /// `None`: chosen by [`resolve_opd_samples`].
+    pub opd_samples: Option<usize>,
     /// Zero-padding Q of the PSF (image sample λN/Q).
     pub padding: f64,
 }
@@ -68,7 +74,7 @@ impl Default for LensPupilSpec {
     fn default() -> Self {
         LensPupilSpec {
             field_deg: None,
-            opd_samples: DEFAULT_OPD_SAMPLES,
+            opd_samples: None,
             padding: 2.0,
         }
     }
@@ -84,14 +90,82 @@ fn field_of(d: &LensDesign, spec: &LensPupilSpec) -> WorkflowResult<f64> {
             "give a field angle between -89 and 89 degrees",
         ));
     }
-    if !(8..=2048).contains(&spec.opd_samples) {
-        return Err(WorkflowError::invalid(
-            "--opd-samples",
-            spec.opd_samples,
-            "use 8..=2048 samples across the pupil",
-        ));
-    }
+    check_opd_samples(spec.opd_samples)?;
     Ok(f)
+}
+
+/// Refuses a given OPD sampling outside `8..=MAX_OPD_SAMPLES`.
+///
+/// # Errors
+/// [`WorkflowError::InvalidSpec`] naming `--opd-samples`.
+pub fn check_opd_samples(requested: Option<usize>) -> WorkflowResult<()> {
+    match requested {
+        Some(n) if !(8..=MAX_OPD_SAMPLES).contains(&n) => Err(WorkflowError::invalid(
+            "--opd-samples",
+            n,
+            format!("use 8..={MAX_OPD_SAMPLES} samples across the pupil, or leave it out to have it chosen"),
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// Runs `attempt` (one OPD trace and its phase-sampling check at `n`
+/// samples across the pupil) at the sampling the user asked for, or, when
+/// `requested` is `None`, at [`DEFAULT_OPD_SAMPLES`] raised until the
+/// wavefront is resolved: the core's check says how many samples keep every
+/// phase step between neighbours under half a wave, the count is rounded
+/// up to a multiple of 8 and the trace repeated (the steps of a traced
+/// wavefront shrink about as 1/n, so one repeat is the rule). Returns the
+/// result and the samples it used. `what` names the wavefront in errors.
+///
+/// # Errors
+/// The errors of `attempt`; an undersampled wavefront at the requested
+/// sampling, or one that needs more than [`MAX_OPD_SAMPLES`], as
+/// [`WorkflowError::InvalidSpec`] naming `--opd-samples` with the count
+/// that would do.
+pub fn resolve_opd_samples<T>(
+    requested: Option<usize>,
+    what: &str,
+    mut attempt: impl FnMut(usize) -> WorkflowResult<Result<T, aperture::Error>>,
+) -> WorkflowResult<(T, usize)> {
+    check_opd_samples(requested)?;
+    let mut n = requested.unwrap_or(DEFAULT_OPD_SAMPLES);
+    loop {
+        let (step, needed) = match attempt(n)? {
+            Ok(t) => return Ok((t, n)),
+            Err(aperture::Error::Undersampled {
+                max_step_waves,
+                needed_samples,
+                ..
+            }) => (max_step_waves, needed_samples),
+            Err(e) => return Err(e.into()),
+        };
+        let raised = needed.max(n + 1).next_multiple_of(8);
+        if requested.is_none() && raised <= MAX_OPD_SAMPLES {
+            n = raised;
+            continue;
+        }
+        let cause = format!(
+            "the wavefront of {what} is not resolved: its phase changes by {step:.3} waves \
+             between neighbouring pupil samples (over half a wave, π, the PSF aliases)"
+        );
+        return Err(match requested {
+            Some(g) => WorkflowError::invalid(
+                "--opd-samples",
+                g,
+                format!("{cause}; use --opd-samples >= {needed}, or leave it out to have it chosen"),
+            ),
+            None => WorkflowError::invalid(
+                "--opd-samples",
+                format!("automatic ({n})"),
+                format!(
+                    "{cause}, and resolving it needs {needed} samples, more than {MAX_OPD_SAMPLES}; \
+                     the wavefront error is too large for a diffraction PSF here: check that the \
+                     image plane is near focus, or read the spot diagram instead"
+                ),
+            ),
+        });
+    }
 }
 
 /// The OPD map as the core's `[y][x]` phase map (waves), with the sign
@@ -124,67 +198,82 @@ fn system_of(fo: &FirstOrder, wavelength_nm: f64, map: &OpdMap, padding: f64) ->
     }
 }
 
-/// The core's phase-sampling check, reported against the lens.
-fn check_sampling(sys: &System, what: &str, n: usize) -> WorkflowResult<()> {
-    check_system_sampling(sys, 0.0).map_err(|e| {
-        WorkflowError::invalid(
-            "--opd-samples",
-            n,
-            format!("the wavefront of {what} is not resolved on the pupil grid ({e}); raise --opd-samples"),
-        )
-    })
-}
-
 /// The lens at one field angle and its primary wavelength as an imaging
 /// design (see the module docs): `psf`, `through_focus` and the studies take
 /// it as they take any design. Its MTF frequencies are 0.1, 0.25 and 0.5 of
-/// the cutoff `1/(λN)`, as for a design file without `[analysis]`.
+/// the cutoff `1/(λN)`, as for a design file without `[analysis]`. The OPD
+/// sampling is `spec`'s, or chosen ([`resolve_opd_samples`]).
 ///
 /// # Errors
 /// Paraxial or tracing errors of the lens, an out-of-range spec, or an OPD
 /// too steep for the pupil sampling.
 pub fn imaging_design(d: &LensDesign, spec: &LensPupilSpec) -> WorkflowResult<Design> {
+    imaging_design_for_defocus(d, spec, 0.0)
+}
+
+/// As [`imaging_design`], with the OPD sampling resolving an extra defocus
+/// of up to `max_abs_w20` waves either way (a through focus).
+///
+/// # Errors
+/// As [`imaging_design`].
+pub fn imaging_design_for_defocus(
+    d: &LensDesign,
+    spec: &LensPupilSpec,
+    max_abs_w20: f64,
+) -> WorkflowResult<Design> {
     let field = field_of(d, spec)?;
     let lens = &d.lens;
     let lam = lens.primary_wavelength_nm;
     let fo = first_order(lens, lam)?;
-    let map = opd_map(lens, &fo, field, lam, spec.opd_samples, 0.0)?;
-    let system = system_of(&fo, lam, &map, spec.padding);
-    check_sampling(
-        &system,
-        &format!("{} at {field}° and {lam} nm", d.name),
-        map.n,
-    )?;
+    let what = format!(
+        "{} at {field}° and {lam} nm{}",
+        d.name,
+        defocus_note(max_abs_w20)
+    );
+    let (system, _) = resolve_opd_samples(spec.opd_samples, &what, |n| {
+        let map = opd_map(lens, &fo, field, lam, n, 0.0)?;
+        let system = system_of(&fo, lam, &map, spec.padding);
+        Ok(check_system_sampling(&system, max_abs_w20).map(|()| system))
+    })?;
+    Ok(design_of(d, system))
+}
+
+/// " with up to W waves of defocus", or nothing in focus.
+fn defocus_note(max_abs_w20: f64) -> String {
+    if max_abs_w20 > 0.0 {
+        format!(" with up to {max_abs_w20} waves of defocus")
+    } else {
+        String::new()
+    }
+}
+
+/// `system` as the lens's imaging design (see [`imaging_design`]).
+fn design_of(d: &LensDesign, system: System) -> Design {
     let cutoff = system.cutoff_cyc_per_m();
-    Ok(Design {
+    Design {
         name: d.name.clone(),
         system,
         mtf_frequencies_cyc_per_m: vec![0.1 * cutoff, 0.25 * cutoff, 0.5 * cutoff],
         edof: None,
-    })
+    }
 }
 
-/// The OPD maps of every wavelength of the lens at one field, referred to
-/// the primary wavelength's chief ray at the image plane (see the module
-/// docs), with the first-order data of the primary wavelength.
-///
-/// # Errors
-/// As [`imaging_design`].
-pub fn spectral_maps(
+/// The OPD maps (`n` samples across) of every wavelength of the lens at
+/// one field, referred to the primary wavelength's chief ray at the image
+/// plane (see the module docs).
+fn spectral_maps(
     d: &LensDesign,
-    spec: &LensPupilSpec,
-) -> WorkflowResult<(FirstOrder, Vec<OpdMap>)> {
-    let field = field_of(d, spec)?;
+    fo: &FirstOrder,
+    field: f64,
+    n: usize,
+) -> WorkflowResult<Vec<OpdMap>> {
     let lens = &d.lens;
-    let lam = lens.primary_wavelength_nm;
-    let fo = first_order(lens, lam)?;
-    let c = chief_point_mm(lens, &fo, field, lam, 0.0)?;
-    let maps = lens
+    let c = chief_point_mm(lens, fo, field, lens.primary_wavelength_nm, 0.0)?;
+    Ok(lens
         .wavelengths_nm
         .iter()
-        .map(|&w| opd_map_about(lens, &fo, field, w, spec.opd_samples, Reference::Point(c)))
-        .collect::<Result<Vec<_>, _>>()?;
-    Ok((fo, maps))
+        .map(|&w| opd_map_about(lens, fo, field, w, n, Reference::Point(c)))
+        .collect::<Result<Vec<_>, _>>()?)
 }
 
 /// The polychromatic PSF of the lens at one field angle (the incoherent,
@@ -215,35 +304,54 @@ pub fn lens_psf(
 
 /// The lens's imaging design with its full spectrum, the primary
 /// wavelength's first order and one sampled pupil per wavelength (its OPD
-/// map, see [`spectral_maps`]), each checked for phase sampling with an
-/// extra defocus of up to `max_abs_w20` waves of the primary wavelength.
+/// map, see [`spectral_maps`]), the primary wavelength's checked in focus
+/// and every wavelength's with an extra defocus of up to `max_abs_w20`
+/// waves of the primary wavelength; one OPD sampling for all, `spec`'s or
+/// the smallest that resolves every one ([`resolve_opd_samples`]).
 fn spectral_design(
     d: &LensDesign,
     spec: &LensPupilSpec,
     max_abs_w20: f64,
 ) -> WorkflowResult<(Design, FirstOrder, Vec<SampledPupil>)> {
-    let mut design = imaging_design(d, spec)?;
-    let (fo, maps) = spectral_maps(d, spec)?;
+    let field = field_of(d, spec)?;
     let lens = &d.lens;
     let l0 = lens.primary_wavelength_nm;
+    let fo = first_order(lens, l0)?;
+    let what = format!(
+        "{} at {field}° (every wavelength{})",
+        d.name,
+        defocus_note(max_abs_w20)
+    );
+    let ((system, pupils), _) = resolve_opd_samples(spec.opd_samples, &what, |n| {
+        let primary = system_of(
+            &fo,
+            l0,
+            &opd_map(lens, &fo, field, l0, n, 0.0)?,
+            spec.padding,
+        );
+        if let Err(e) = check_system_sampling(&primary, 0.0) {
+            return Ok(Err(e));
+        }
+        let diameter_m = primary.diameter_m();
+        let mut pupils = Vec::with_capacity(lens.wavelengths_nm.len());
+        for (map, w) in spectral_maps(d, &fo, field, n)?
+            .iter()
+            .zip(&lens.wavelengths_nm)
+        {
+            let sys = system_of(&fo, *w, map, spec.padding);
+            if let Err(e) = check_system_sampling(&sys, max_abs_w20 * l0 / w) {
+                return Ok(Err(e));
+            }
+            pupils.push(sys.pupil.sample(n, diameter_m));
+        }
+        Ok(Ok((primary, pupils)))
+    })?;
+    let mut design = design_of(d, system);
     design.system.spectrum = Spectrum {
         wavelengths_m: lens.wavelengths_nm.iter().map(|w| w * 1e-9).collect(),
         weights: d.weights.clone(),
         reference_m: l0 * 1e-9,
     };
-    let diameter_m = design.system.diameter_m();
-    let mut pupils = Vec::with_capacity(maps.len());
-    for (map, w) in maps.iter().zip(&lens.wavelengths_nm) {
-        let sys = system_of(&fo, *w, map, spec.padding);
-        check_system_sampling(&sys, max_abs_w20 * l0 / w).map_err(|e| {
-            WorkflowError::invalid(
-                "--opd-samples",
-                map.n,
-                format!("the wavefront of {} at {w} nm{} is not resolved on the pupil grid ({e}); raise --opd-samples", d.name, if max_abs_w20 > 0.0 { format!(" with up to {max_abs_w20} waves of defocus") } else { String::new() }),
-            )
-        })?;
-        pupils.push(sys.pupil.sample(map.n, diameter_m));
-    }
     Ok((design, fo, pupils))
 }
 
@@ -316,8 +424,9 @@ pub fn lens_focus_stack(
     if !monochromatic && d.lens.wavelengths_nm.len() > 1 {
         return lens_through_focus(d, spec, w20_waves, max_memory_gb);
     }
+    let max_w20 = w20_waves.iter().fold(0.0_f64, |m, w| m.max(w.abs()));
     crate::through_focus::through_focus(&ThroughFocusSpec {
-        design: imaging_design(d, spec)?,
+        design: imaging_design_for_defocus(d, spec, max_w20)?,
         w20_waves: w20_waves.to_vec(),
         max_memory_gb,
     })

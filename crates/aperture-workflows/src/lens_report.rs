@@ -18,7 +18,7 @@
 //!   beside Lohmann's 1/3).
 
 use crate::lens::{run as trace_lens, LensResult, LensSpec, PupilSampling};
-use crate::lens_imaging::{lens_psf, LensPupilSpec, DEFAULT_OPD_SAMPLES};
+use crate::lens_imaging::{lens_psf, LensPupilSpec};
 use crate::lens_scale::{run as scale_lens, LensScaleResult, LensScaleSpec};
 use crate::table::sig;
 use crate::WorkflowResult;
@@ -123,7 +123,7 @@ pub fn run(d: &LensDesign, max_memory_gb: f64) -> WorkflowResult<LensReport> {
         design: d.clone(),
         rays: REPORT_RAYS,
         sampling: PupilSampling::Uniform,
-        opd_samples: DEFAULT_OPD_SAMPLES,
+        opd_samples: None,
         padding: 2.0,
     })?;
     let mtf = d

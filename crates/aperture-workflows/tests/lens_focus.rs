@@ -15,7 +15,7 @@ fn example(name: &str) -> LensDesign {
 fn spec(field_deg: f64, n: usize) -> LensPupilSpec {
     LensPupilSpec {
         field_deg: Some(field_deg),
-        opd_samples: n,
+        opd_samples: Some(n),
         padding: 2.0,
     }
 }

@@ -32,7 +32,7 @@ fn singlet_at(f_number: f64) -> LensDesign {
 fn spec(n: usize) -> LensPupilSpec {
     LensPupilSpec {
         field_deg: None,
-        opd_samples: n,
+        opd_samples: Some(n),
         padding: 2.0,
     }
 }
