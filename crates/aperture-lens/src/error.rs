@@ -78,6 +78,25 @@ pub enum LensError {
         /// First surface (from 1) at which a ray was lost.
         first_surface: usize,
     },
+    /// The chief ray of a field, which the OPD and the image point are
+    /// referred to, is lost.
+    #[error(
+        "the chief ray at field {field_deg} deg, wavelength {wavelength_nm} nm {how} surface \
+         {surface} (surface {image} is the image plane); reduce the field angle or check that \
+         surface's radius and semi-diameter"
+    )]
+    ChiefRayLost {
+        /// Field angle in degrees.
+        field_deg: f64,
+        /// Wavelength in nm.
+        wavelength_nm: f64,
+        /// "missed", "was totally internally reflected at" or "was clipped by".
+        how: &'static str,
+        /// Surface (from 1) where it was lost.
+        surface: usize,
+        /// The image plane's index in the same count.
+        image: usize,
+    },
 }
 
 /// A problem that does not stop the analysis but must be reported.

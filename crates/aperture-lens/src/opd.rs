@@ -25,7 +25,7 @@ use crate::error::{LensError, Result};
 use crate::launch::Launcher;
 use crate::paraxial::FirstOrder;
 use crate::prescription::Lens;
-use crate::spot::{trace_points, RayCounts};
+use crate::spot::{chief_ray_lost, count, trace_points, RayCounts};
 use crate::trace::{Ray, Tracer};
 
 /// An OPD map, row-major `[y][x]`, waves at its wavelength.
@@ -116,15 +116,9 @@ pub fn chief_point_mm(
     let tracer = Tracer::new(lens, wavelength_nm);
     let launcher = Launcher::for_lens(lens, fo, &tracer, field_deg)?;
     let mut chief = launcher.ray(0.0, 0.0);
-    if !tracer.trace(&mut chief).is_valid() {
-        return Err(LensError::NoValidRays {
-            field_deg,
-            wavelength_nm,
-            missed: 0,
-            tir: 0,
-            clipped: 0,
-            first_surface: 0,
-        });
+    let st = tracer.trace(&mut chief);
+    if !st.is_valid() {
+        return Err(chief_ray_lost(st, lens, field_deg, wavelength_nm));
     }
     let (p, d) = (chief.p, chief.d);
     let t = focus_shift_mm / d[2];
@@ -164,8 +158,9 @@ pub fn opd_map_about(
         clipped: counts.clipped,
         first_surface: counts.first_surface,
     };
-    if !tracer.trace(&mut chief).is_valid() {
-        return Err(lost(RayCounts::default()));
+    let st = tracer.trace(&mut chief);
+    if !st.is_valid() {
+        return Err(chief_ray_lost(st, lens, field_deg, wavelength_nm));
     }
     let ni = tracer.n_image();
     let (p, d) = (chief.p, chief.d);
@@ -203,13 +198,21 @@ pub fn opd_map_about(
                 .map(|s| (opl_ref - (r.ray.opl_mm + ni * s)) / lambda_mm)
         })
         .collect();
-    let mut counts = RayCounts {
-        traced: rays.len(),
-        ..RayCounts::default()
-    };
+    let mut counts = count(&rays);
+    let at_image = counts.valid;
     counts.valid = vals.iter().filter(|v| v.is_some()).count();
-    if counts.valid == 0 {
+    if at_image == 0 {
         return Err(lost(counts));
+    }
+    if counts.valid == 0 {
+        return Err(LensError::Paraxial {
+            what: "OPD reference sphere".into(),
+            fix: format!(
+                "no ray that reached the image meets the sphere through the exit pupil about \
+                 the image point (radius {radius:.6} mm): the exit pupil lies at or next to the \
+                 image plane; put the image plane away from it (the last thickness_mm)"
+            ),
+        });
     }
     let mean = vals.iter().flatten().sum::<f64>() / counts.valid as f64;
     let mut waves = vec![0.0; n * n];

@@ -104,7 +104,30 @@ pub fn trace_points_into(
         .for_each(|(o, p)| trace_chunk(path, tracer, launcher, p, o));
 }
 
-fn count(rays: &[ImageRay]) -> RayCounts {
+/// [`LensError::ChiefRayLost`] for a chief ray that ended with `st`.
+pub(crate) fn chief_ray_lost(
+    st: RayStatus,
+    lens: &Lens,
+    field_deg: f64,
+    wavelength_nm: f64,
+) -> LensError {
+    let (how, surface) = match st {
+        RayStatus::Missed(s) => ("missed", s),
+        RayStatus::Tir(s) => ("was totally internally reflected at", s),
+        RayStatus::Clipped(s) => ("was clipped by", s),
+        RayStatus::Valid => ("was lost at", 0),
+    };
+    LensError::ChiefRayLost {
+        field_deg,
+        wavelength_nm,
+        how,
+        surface: surface as usize,
+        image: lens.surfaces.len() + 1,
+    }
+}
+
+/// The rays' fates, tallied.
+pub(crate) fn count(rays: &[ImageRay]) -> RayCounts {
     let mut c = RayCounts {
         traced: rays.len(),
         ..RayCounts::default()
@@ -169,7 +192,10 @@ impl Bundle {
         let counts = count(&rays);
         let mut chief = launcher.ray(0.0, 0.0);
         let st = tracer.trace(&mut chief);
-        if counts.valid == 0 || !st.is_valid() {
+        if counts.valid > 0 && !st.is_valid() {
+            return Err(chief_ray_lost(st, lens, field_deg, wavelength_nm));
+        }
+        if counts.valid == 0 {
             return Err(LensError::NoValidRays {
                 field_deg,
                 wavelength_nm,

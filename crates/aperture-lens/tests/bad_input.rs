@@ -169,3 +169,42 @@ fn a_semi_diameter_clips_and_a_lens_that_loses_every_ray_is_an_error() {
         "{e}"
     );
 }
+
+#[test]
+fn a_lost_chief_ray_names_its_fate_and_surface() {
+    // a 0.5 mm radius on surface 5 of the Cooke triplet: the 14° chief ray
+    // misses that sphere (its aperture is smaller than the beam)
+    let mut spec = common::cooke_spec();
+    spec.surfaces[4].radius_mm = 0.5;
+    let lens = Lens::new(&spec).unwrap();
+    let e = Bundle::trace(&lens, 14.0, 480.0, Sampling::Uniform(9)).unwrap_err();
+    assert_eq!(
+        e,
+        LensError::ChiefRayLost {
+            field_deg: 14.0,
+            wavelength_nm: 480.0,
+            how: "missed",
+            surface: 5,
+            image: 7
+        }
+    );
+    assert!(e.to_string().contains("missed surface 5"), "{e}");
+}
+
+#[test]
+fn an_image_plane_at_the_exit_pupil_is_an_error_naming_the_last_thickness() {
+    // the singlet's stop is its rear surface, so with a last thickness of 0
+    // the image plane holds the exit pupil: the reference sphere has radius 0
+    let mut spec = common::singlet_spec(587.5618);
+    let last = spec.surfaces.len() - 1;
+    spec.surfaces[last].thickness_mm = Some(0.0);
+    let lens = Lens::new(&spec).unwrap();
+    let fo = first_order(&lens, 587.5618).unwrap();
+    let e = aperture_lens::opd::opd_map(&lens, &fo, 0.0, 587.5618, 32, 0.0).unwrap_err();
+    let text = e.to_string();
+    assert!(matches!(e, LensError::Paraxial { .. }), "{text}");
+    assert!(
+        text.contains("exit pupil") && text.contains("thickness_mm"),
+        "{text}"
+    );
+}
