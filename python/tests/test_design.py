@@ -74,7 +74,7 @@ def test_bad_design_lists_every_problem_with_suggestion():
     msg = str(e.value)
     assert "3 problem(s)" in msg
     assert "did you mean `focal_length_mm`?" in msg
-    assert "optics.f_number: -2 is out of range: a finite number ≥ 0.5" in msg
+    assert "optics.f_number: -2 is out of range: 0.5 to 10000 (N ≥ 0.5" in msg
     assert "pupil.shape" in msg and "circl" in msg
 
 

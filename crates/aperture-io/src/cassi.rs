@@ -35,11 +35,15 @@ pub enum BandsSpec {
         start: f64,
         /// Last centre, nm.
         stop: f64,
-        /// Number of bands.
-        count: i64,
+        /// Number of bands (a whole number; read as a float so that a
+        /// fraction is refused by name, not as an unmatched table).
+        count: f64,
     },
     /// An explicit list of centres, nm.
     List(Vec<f64>),
+    /// Anything else (a table with a key missing, a string): refused with
+    /// the two accepted forms.
+    Other(toml::Value),
 }
 
 /// `[cassi]`.

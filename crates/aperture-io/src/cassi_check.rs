@@ -61,17 +61,28 @@ impl<'a> Check<'a> {
         let line = self.line(v);
         let result = match v.get_ref() {
             BandsSpec::Range { start, stop, count } => {
-                if !(1..=MAX_BANDS as i64).contains(count) {
+                if !(count.fract() == 0.0 && (1.0..=MAX_BANDS as f64).contains(count)) {
                     self.range(
                         "cassi.bands_nm.count",
                         v,
                         count,
-                        &format!("1..={MAX_BANDS}"),
+                        &format!("a whole number 1..={MAX_BANDS}"),
                         "number of bands",
                     );
                     return None;
                 }
                 aperture_cassi::cube::linspace_bands(*start, *stop, *count as usize)
+            }
+            BandsSpec::Other(other) => {
+                self.problems.push(Diagnostic::invalid(
+                    "cassi.bands_nm",
+                    line,
+                    format!(
+                        "{other} is not a band list: give {{ start = 450, stop = 650, count = 28 }} \
+                         (centres in nm, ends included) or a list of centres in nm"
+                    ),
+                ));
+                return None;
             }
             BandsSpec::List(list) => {
                 if list.len() > MAX_BANDS {

@@ -9,7 +9,7 @@
 //! of W20 about a 2 m focus, 20 000 e⁻ full well, 3 e⁻ read noise, 12 bits).
 //! Paths are relative to the design file.
 
-use crate::error::Problem;
+use crate::error::{Num, Problem};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
@@ -211,7 +211,11 @@ impl Check<'_> {
         let s = v.as_ref()?;
         let x = *s.get_ref();
         if !(x.is_finite() && x >= lo && x <= hi) {
-            self.bad(key, s, format!("{x} is out of range: {lo}..={hi} {unit}"));
+            self.bad(
+                key,
+                s,
+                format!("{} is out of range: {lo}..={hi} {unit}", Num(x)),
+            );
             return None;
         }
         Some(x)

@@ -224,3 +224,19 @@ pub enum IoError {
         reason: String,
     },
 }
+
+/// A number as the errors print it: plainly between 1e-4 and 1e15 (and 0),
+/// in exponent form outside, so that `1e-300` is not three hundred zeros.
+#[derive(Debug, Clone, Copy)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        if !x.is_finite() || x == 0.0 || (1e-4..1e15).contains(&x.abs()) {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}

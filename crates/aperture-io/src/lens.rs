@@ -6,7 +6,7 @@
 //! line, all reported at once. `inf` is accepted for `radius_mm` (a plane)
 //! and `object_distance_mm` (an object at infinity).
 
-use crate::error::{Diagnostic, IoError};
+use crate::error::{Diagnostic, IoError, Num};
 use crate::schema::{table_mut, tables_of, Reader};
 use aperture_lens::glass::Material;
 use aperture_lens::prescription::{Aim, Lens, LensSpec, Object, SurfaceSpec};
@@ -248,7 +248,7 @@ impl Check<'_> {
                 line,
                 x,
                 accepted,
-                format!("{x} is out of range: {accepted}"),
+                format!("{} is out of range: {accepted}", Num(x)),
             ));
         }
         x
@@ -271,7 +271,10 @@ impl Check<'_> {
                     line,
                     x,
                     format!("{lo}..={hi} {unit}"),
-                    format!("{x} is out of range: every value must lie in {lo}..={hi} {unit}"),
+                    format!(
+                        "{} is out of range: every value must lie in {lo}..={hi} {unit}",
+                        Num(x)
+                    ),
                 ));
             }
         }

@@ -5,7 +5,7 @@
 //! wrong types, missing keys and out-of-range values are errors naming the
 //! key and the line, all reported at once.
 
-use crate::error::{Diagnostic, IoError};
+use crate::error::{Diagnostic, IoError, Num};
 use crate::schema::{table_mut, Reader};
 use aperture::multiaperture::MultiApertureSystem;
 use serde::Deserialize;
@@ -276,7 +276,8 @@ impl Check<'_> {
                 m,
                 "0 < M <= 1",
                 format!(
-                    "{m} is out of range: 0 < M <= 1 (sub-imager focal length over the reference's)"
+                    "{} is out of range: 0 < M <= 1 (sub-imager focal length over the reference's)",
+                    Num(m)
                 ),
             );
         }
@@ -291,7 +292,10 @@ impl Check<'_> {
                 v,
                 d,
                 "0 < Δ <= 10000",
-                format!("{d} is out of range: 0 < Δ <= 10000 (pixel pitch in units of λ·f/#)"),
+                format!(
+                    "{} is out of range: 0 < Δ <= 10000 (pixel pitch in units of λ·f/#)",
+                    Num(d)
+                ),
             );
         }
         d
@@ -308,7 +312,10 @@ impl Check<'_> {
                     v,
                     ff,
                     "0 < fill_factor <= 1",
-                    format!("{ff} is out of range: 0 < fill_factor <= 1 (area fraction)"),
+                    format!(
+                        "{} is out of range: 0 < fill_factor <= 1 (area fraction)",
+                        Num(ff)
+                    ),
                 );
             }
             ff
@@ -321,7 +328,7 @@ impl Check<'_> {
                     v,
                     snr,
                     "-20..=120 dB",
-                    format!("{snr} is out of range: -20..=120 dB"),
+                    format!("{} is out of range: -20..=120 dB", Num(snr)),
                 );
             }
             snr
@@ -377,7 +384,7 @@ impl Check<'_> {
                     v,
                     x,
                     accepted.trim_end(),
-                    format!("{x} is out of range: {accepted}"),
+                    format!("{} is out of range: {accepted}", Num(x)),
                 );
             }
             x

@@ -127,3 +127,79 @@ fn a_multiaperture_file_reports_every_problem_with_suggestions() {
     // typed one neither
     assert_eq!(p.len(), 5, "{p:#?}");
 }
+
+#[test]
+fn physical_bounds_refuse_unit_slips_and_print_extreme_numbers_in_exponent_form() {
+    // 1e-300 nm would underflow λ·N to 0 and put NaN in the MTF table
+    let cases = [
+        (
+            "wavelength_nm = 1e-300",
+            "optics.wavelength_nm",
+            "1e-300 is out of range: 1 to 1e7 nm",
+        ),
+        (
+            "wavelength_nm = 5e8",
+            "optics.wavelength_nm",
+            "500000000 is out of range",
+        ),
+        (
+            "wavelengths_nm = [550, 0.5]",
+            "optics.wavelengths_nm",
+            "0.5 is out of range: every wavelength in 1 to 1e7 nm",
+        ),
+        (
+            "focal_length_mm = 1e-9",
+            "optics.focal_length_mm",
+            "1e-9 is out of range: 1e-3 to 1e7 mm",
+        ),
+        (
+            "f_number = 1e300",
+            "optics.f_number",
+            "1e300 is out of range: 0.5 to 10000",
+        ),
+    ];
+    for (line, key, text) in cases {
+        let mut t = String::from("[optics]\n");
+        for base in [
+            "wavelength_nm = 550",
+            "focal_length_mm = 50",
+            "f_number = 2",
+        ] {
+            let k = base.split(' ').next().unwrap();
+            let own = line.split(' ').next().unwrap();
+            let clash = k == own || (own == "wavelengths_nm" && k == "wavelength_nm");
+            if !clash {
+                t.push_str(base);
+                t.push('\n');
+            }
+        }
+        t.push_str(line);
+        t.push_str("\n[pupil]\nshape = \"circle\"\n");
+        let p = design_problems(&t);
+        let d = find(&p, key);
+        assert!(d.message.contains(text), "{line}: {d}");
+    }
+}
+
+#[test]
+fn a_cassi_band_list_of_the_wrong_form_is_refused_with_the_two_accepted_forms() {
+    let head = "[cassi]\nrows = 16\ncolumns = 16\n";
+    let refuse = |bands: &str| {
+        let t = format!("{head}bands_nm = {bands}\n");
+        let p = aperture_io::cassi::parse(&t, "t", Path::new(".")).expect_err(bands);
+        find(&p, "cassi.bands_nm").message.clone()
+    };
+    let fraction = {
+        let t = format!("{head}bands_nm = {{ start = 450, stop = 650, count = 2.5 }}\n");
+        let p = aperture_io::cassi::parse(&t, "t", Path::new(".")).expect_err("2.5 bands");
+        find(&p, "cassi.bands_nm.count").message.clone()
+    };
+    assert!(fraction.contains("a whole number"), "{fraction}");
+    for bands in ["{ start = 450, stop = 650 }", "\"450:650:28\""] {
+        let m = refuse(bands);
+        assert!(
+            m.contains("is not a band list") && m.contains("count = 28"),
+            "{m}"
+        );
+    }
+}

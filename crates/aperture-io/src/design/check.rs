@@ -8,13 +8,20 @@ use super::{
     read_map, AnalysisSection, Ctx, DetectorSection, OpticsSection, PupilSection, SamplingSection,
     DEFAULT_PADDING, DEFAULT_PUPIL_SAMPLES,
 };
-use crate::error::Diagnostic;
+use crate::error::{Diagnostic, Num};
 use aperture::detector::Detector;
 use aperture::fft::Precision;
 use aperture::pupil::{Aperture, SampledMap};
 use aperture::system::Spectrum;
 use std::path::Path;
 use toml::Spanned;
+
+/// Wavelengths the design file accepts, nm: EUV (13.5 nm) to THz (1 mm) with
+/// room on both sides; the scalar model's limits are the user's to judge,
+/// but a value outside these is a unit slip.
+const WAVELENGTH_NM: std::ops::RangeInclusive<f64> = 1.0..=1e7;
+/// [`WAVELENGTH_NM`] as the errors state it.
+const WAVELENGTH_RANGE: &str = "1 to 1e7 nm (1 nm to 10 mm)";
 
 /// The checked `[optics]`, SI units.
 pub(super) struct Optics {
@@ -27,6 +34,12 @@ pub(super) struct Optics {
 }
 
 impl Ctx<'_> {
+    /// A wavelength in nm within [`WAVELENGTH_NM`].
+    fn wavelength_nm(&mut self, key: &str, v: &Spanned<f64>) -> f64 {
+        let ok = WAVELENGTH_NM.contains(v.get_ref());
+        self.range(key, v, ok, WAVELENGTH_RANGE)
+    }
+
     /// `[optics]`: one of `wavelength_nm` / `wavelengths_nm` (+ `weights`),
     /// `reference_wavelength_nm`, `focal_length_mm`, `f_number`.
     pub(super) fn optics(&mut self, section: Option<&Spanned<OpticsSection>>) -> Optics {
@@ -46,10 +59,10 @@ impl Ctx<'_> {
         let header = self.at(s);
         let mut spectrum = self.spectrum(o, header);
         if let Some(r) = &o.reference_wavelength_nm {
-            spectrum.reference_m = self.positive("optics.reference_wavelength_nm", r) * 1e-9;
+            spectrum.reference_m = self.wavelength_nm("optics.reference_wavelength_nm", r) * 1e-9;
         }
         let required = |c: &mut Self, key: &str, v: &Option<Spanned<f64>>, fix: &str| match v {
-            Some(v) => c.positive(&format!("optics.{key}"), v),
+            Some(v) => c.within(&format!("optics.{key}"), v, 1e-3, 1e7, "mm (1 µm to 10 km)"),
             None => {
                 c.missing(&format!("optics.{key}"), header, fix);
                 f64::NAN
@@ -67,8 +80,8 @@ impl Ctx<'_> {
             Some(v) => self.range(
                 "optics.f_number",
                 v,
-                v.get_ref().is_finite() && *v.get_ref() >= 0.5,
-                "a finite number ≥ 0.5 (NA = 1/(2N) ≤ 1 in air)",
+                (0.5..=1e4).contains(v.get_ref()),
+                "0.5 to 10000 (N ≥ 0.5: NA = 1/(2N) ≤ 1 in air)",
             ),
             None => required(
                 self,
@@ -95,7 +108,7 @@ impl Ctx<'_> {
                         "weights go with wavelengths_nm, not wavelength_nm".into(),
                     );
                 }
-                Spectrum::mono(self.positive("optics.wavelength_nm", w) * 1e-9)
+                Spectrum::mono(self.wavelength_nm("optics.wavelength_nm", w) * 1e-9)
             }
             (None, Some(ws)) => self.weighted_spectrum(ws, o.weights.as_ref()),
             (Some(w), Some(_)) => {
@@ -133,14 +146,17 @@ impl Ctx<'_> {
             );
         }
         for l in &lam {
-            if !(l.is_finite() && *l > 0.0) {
+            if !(WAVELENGTH_NM.contains(l)) {
                 let line = self.at(ws);
                 self.push(Diagnostic::out_of_range(
                     "optics.wavelengths_nm",
                     line,
                     l,
-                    "positive finite wavelengths in nm",
-                    format!("{l} must be a positive finite wavelength in nm"),
+                    WAVELENGTH_RANGE,
+                    format!(
+                        "{} is out of range: every wavelength in {WAVELENGTH_RANGE}",
+                        Num(*l)
+                    ),
                 ));
             }
         }
@@ -346,7 +362,7 @@ impl Ctx<'_> {
     pub(super) fn detector(&mut self, section: &Spanned<DetectorSection>) -> Detector {
         let d = section.get_ref();
         let pitch = match &d.pixel_pitch_um {
-            Some(p) => self.positive("detector.pixel_pitch_um", p) * 1e-6,
+            Some(p) => self.within("detector.pixel_pitch_um", p, 1e-3, 1e5, "µm") * 1e-6,
             None => {
                 let line = self.at(section);
                 self.missing(

@@ -15,7 +15,7 @@ pub mod edit;
 mod phase;
 
 use crate::arrays::read_npy2;
-use crate::error::{Diagnostic, IoError};
+use crate::error::{Diagnostic, IoError, Num};
 use crate::images::read_gray;
 use crate::schema::{table_mut, tables_of, Reader};
 use aperture::pupil::Pupil;
@@ -384,20 +384,17 @@ impl Ctx<'_> {
             self.push(Diagnostic::missing(key, line, fix));
         }
     }
-    /// A required positive finite number.
-    fn positive(&mut self, key: &str, v: &Spanned<f64>) -> f64 {
+    /// A required number in `lo..=hi` (`unit` names its unit): the bounds
+    /// of the physical models, so an absurd value is refused by name before
+    /// it underflows to a NaN downstream.
+    fn within(&mut self, key: &str, v: &Spanned<f64>, lo: f64, hi: f64, unit: &str) -> f64 {
         let x = *v.get_ref();
-        if !(x.is_finite() && x > 0.0) {
-            let line = self.at(v);
-            self.push(Diagnostic::out_of_range(
-                key,
-                line,
-                x,
-                "a positive finite number",
-                format!("{x} must be a positive finite number"),
-            ));
-        }
-        x
+        self.range(
+            key,
+            v,
+            (lo..=hi).contains(&x),
+            &format!("{lo:e} to {hi:e} {unit}"),
+        )
     }
     fn finite(&mut self, key: &str, v: &Spanned<f64>) -> f64 {
         let x = *v.get_ref();
@@ -422,7 +419,7 @@ impl Ctx<'_> {
                 line,
                 x,
                 accepted,
-                format!("{x} is out of range: {accepted}"),
+                format!("{} is out of range: {accepted}", Num(x)),
             ));
         }
         x
