@@ -110,16 +110,16 @@ pub enum Command {
 #[command(allow_negative_numbers = true)]
 pub struct DofArgs {
     /// Focal length in mm.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub focal_length_mm: f64,
     /// f-number N = F/D.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub f_number: f64,
     /// Circle of confusion (diameter on the detector) in µm.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub coc_um: f64,
     /// Focus distance in metres, `inf` for infinity (default: the hyperfocal distance).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub focus_m: Option<f64>,
     /// Print one JSON object.
     #[arg(long)]
@@ -322,10 +322,10 @@ pub struct SuperresArgs {
     #[arg(long, value_enum, default_value_t = Register::Phase)]
     pub register: Register,
     /// Diffraction-limited optics with this cutoff in cycles per low-resolution pixel (default: the cutoff recorded in FOLDER/summary.json by `multiaperture simulate`, else no optical blur in the model).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub cutoff: Option<f64>,
     /// Pixel fill factor (box pixels; default: recorded in FOLDER/summary.json, else 1).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub fill_factor: Option<f64>,
     /// Flat-field correction before registration: GAIN.npy,OFFSET.npy, each
     /// (frames, rows, columns) as `multiaperture simulate --write-flat-field`
@@ -334,10 +334,10 @@ pub struct SuperresArgs {
     #[arg(long, value_name = "GAIN.npy,OFFSET.npy")]
     pub flat_field: Option<String>,
     /// Noise standard deviation of the frames (default: estimated from them, across frames where they are one scene at sub-pixel shifts, else from the smooth blocks of each; see summary.json noise_estimate).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub sigma: Option<f64>,
     /// Fixed regularisation weight λ (default: chosen by --lambda-rule).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub lambda: Option<f64>,
     /// gradient-prior (λ = σ²/ŝ², default) or discrepancy (Morozov).
     #[arg(long, value_enum, default_value_t = LambdaRule::GradientPrior)]
@@ -442,13 +442,23 @@ pub struct LensScaleArgs {
     /// Lens design file (TOML with [lens] and [[lens.surface]]).
     pub design: PathBuf,
     /// Scale factors s, comma separated.
-    #[arg(long, value_delimiter = ',', required = true)]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        required = true,
+        allow_hyphen_values = true
+    )]
     pub scales: Vec<f64>,
     /// f-numbers N, comma separated.
-    #[arg(long, value_delimiter = ',', required = true)]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        required = true,
+        allow_hyphen_values = true
+    )]
     pub f_numbers: Vec<f64>,
     /// Field angle, degrees.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub field_deg: f64,
     /// Uniform samples across the pupil for the spot.
     #[arg(long, default_value_t = 128)]

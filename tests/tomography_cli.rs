@@ -178,3 +178,35 @@ fn bad_input_exits_2_names_the_field_and_writes_nothing() {
         assert!(!out.exists(), "case {i} wrote {}", out.display());
     }
 }
+
+#[test]
+fn negative_angles_are_values_not_flags() {
+    // -90:90:160 holds 0:90 as its second half: those columns are the
+    // first half of the 0:180:160 sinogram
+    let dir = tmp();
+    let phantom = fixture("phantom160.npy");
+    let sino = |angles: &str, out: &str| -> Array2<f64> {
+        let o = dir.path().join(out);
+        aperture_in(
+            dir.path(),
+            &[
+                "tomography",
+                "radon",
+                s(&phantom),
+                "--angles-deg",
+                angles,
+                "--out",
+                s(&o),
+            ],
+        )
+        .expect_code(0);
+        read_npy(o.join("sinogram.npy")).unwrap()
+    };
+    let centred = sino("-90:90:160", "c");
+    let ours = sino("0:180:160", "o");
+    let diff = (0..80)
+        .flat_map(|k| (0..160).map(move |d| (d, k)))
+        .map(|(d, k)| (centred[[d, 80 + k]] - ours[[d, k]]).abs())
+        .fold(0.0, f64::max);
+    assert!(diff < 1e-9, "{diff}");
+}

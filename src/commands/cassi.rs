@@ -166,10 +166,10 @@ pub struct CompareArgs {
     #[arg(long)]
     pub mat_var: Option<String>,
     /// Light levels: electrons per unit radiance over the whole exposure.
-    #[arg(long, value_delimiter = ',', default_values_t = vec![1e2, 1e3, 1e4, 1e5])]
+    #[arg(long, value_delimiter = ',', default_values_t = vec![1e2, 1e3, 1e4, 1e5], allow_hyphen_values = true)]
     pub light_e: Vec<f64>,
     /// Read noise levels, electrons rms.
-    #[arg(long, value_delimiter = ',', default_values_t = vec![0.0, 3.0, 10.0, 30.0])]
+    #[arg(long, value_delimiter = ',', default_values_t = vec![0.0, 3.0, 10.0, 30.0], allow_hyphen_values = true)]
     pub read_noise_e: Vec<f64>,
     /// GAP-TV iterations of the snapshot.
     #[arg(long, default_value_t = 100)]

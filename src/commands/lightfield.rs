@@ -77,16 +77,16 @@ pub struct DepthArgs {
     #[command(flatten)]
     pub inputs: LightfieldInputs,
     /// Nearest range searched (m; default camera.near_object_m, else 1).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub near_m: Option<f64>,
     /// Farthest range searched (m; default inf).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub far_m: Option<f64>,
     /// Radius of the cost-aggregation window (px; 2 = 5×5).
     #[arg(long, default_value_t = 2)]
     pub window_px: usize,
     /// Pixels of lower confidence are written as inf (unknown).
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
     pub min_confidence: f64,
 }
 

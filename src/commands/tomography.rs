@@ -39,7 +39,7 @@ pub struct RadonArgs {
     /// The image (PNG, TIFF or a 2D .npy), zero outside its inscribed circle.
     pub image: PathBuf,
     /// Projection angles START:STOP:COUNT in degrees, STOP excluded (e.g. 0:180:180).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub angles_deg: String,
     /// Output folder.
     #[arg(long, default_value = "tomography-out")]
@@ -56,7 +56,7 @@ pub struct ReconstructArgs {
     /// The sinogram, a 2D .npy of shape (detectors, angles).
     pub sinogram: PathBuf,
     /// Its angles START:STOP:COUNT in degrees, STOP excluded; COUNT = the sinogram's columns.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub angles_deg: String,
     /// Reconstruction method.
     #[arg(long, value_enum, default_value = "fbp")]
