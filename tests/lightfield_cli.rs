@@ -210,4 +210,32 @@ fn bad_input_exits_2_names_the_field_and_writes_nothing() {
     .expect_code(2)
     .stderr_has(&["--near-m"]);
     assert!(!out.exists());
+
+    // ranges nearer than the lenslets' focal length (M·F = 5 mm) have no
+    // real image: refused in all three commands
+    let good = d.join("good");
+    std::fs::create_dir(&good).unwrap();
+    for k in 0..16 {
+        let p = good.join(format!("frame_{k:02}.npy"));
+        write_npy(&p, &Array2::<f64>::from_elem((16, 16), 0.5)).unwrap();
+    }
+    for (cmd, flag, value) in [
+        ("refocus", "--depths-m", "0.004:5:4"),
+        ("reconstruct", "--depths-m", "2:0.003:4"),
+        ("depth", "--near-m", "0.005"),
+    ] {
+        run_with(&[
+            cmd,
+            s(&good),
+            "--design",
+            &design,
+            flag,
+            value,
+            "--out",
+            s(&out),
+        ])
+        .expect_code(2)
+        .stderr_has(&[flag, "focal length (5 mm)"]);
+        assert!(!out.exists());
+    }
 }

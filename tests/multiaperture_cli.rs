@@ -281,6 +281,14 @@ fn superres_bad_input_exits_2() {
         ],
         "16 shifts for 2 frames",
     );
+    // a noise σ that is not a standard deviation, even beside a given λ
+    for bad in ["nan", "inf", "-0.1"] {
+        let simdir = sim.to_str().unwrap();
+        run(
+            &[simdir, "--sigma", bad, "--lambda", "0.01"],
+            "invalid --sigma",
+        );
+    }
     // NaN pixels
     let nan = d.join("frame_nan.npy");
     let mut a = ndarray::Array2::<f64>::from_elem((128, 128), 0.5);

@@ -107,6 +107,23 @@ pub fn lenslet_array(d: &MultiapertureDesign, file: &str) -> WorkflowResult<Lens
     )?)
 }
 
+/// Refuses a range `z_m` (given to `field`) not beyond the lenslets' focal
+/// length `f`: a nearer object has no real image (thin lens, 1/z + 1/z' = 1/f),
+/// so its disparity is not the array's.
+fn beyond_focal_length(field: &str, z_m: f64, array: &LensletArray) -> WorkflowResult<()> {
+    if z_m <= array.focal_m {
+        return Err(WorkflowError::invalid(
+            field,
+            z_m,
+            format!(
+                "ranges must lie beyond the lenslets' focal length ({} mm): a nearer object forms no real image",
+                array.focal_m * 1e3
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn check_frames(array: &LensletArray, frames: &[Array2<f64>]) -> WorkflowResult<()> {
     if frames.len() != array.view_count() {
         return Err(WorkflowError::invalid(
@@ -213,6 +230,8 @@ pub struct RefocusResult {
 /// frames of different sizes; core errors for non-finite samples.
 pub fn refocus(spec: &RefocusSpec) -> WorkflowResult<RefocusResult> {
     check_frames(&spec.array, &spec.frames)?;
+    let near = spec.depths.start_m.min(spec.depths.stop_m);
+    beyond_focal_length("--depths-m", near, &spec.array)?;
     let t = Instant::now();
     let depths_m = spec.depths.depths_m();
     let stack = aperture_lightfield::focal_stack(&spec.array, &spec.frames, &depths_m)?;
@@ -347,6 +366,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 /// As [`refocus`]; core errors for a bad search.
 pub fn depth(spec: &DepthSpec) -> WorkflowResult<DepthResult> {
     check_frames(&spec.array, &spec.frames)?;
+    beyond_focal_length("--near-m", spec.search.near_m, &spec.array)?;
     let t = Instant::now();
     let est = aperture_lightfield::estimate_depth(&spec.array, &spec.frames, &spec.search)?;
     let n = est.depth_m.len() as f64;
@@ -429,6 +449,8 @@ pub struct ReconstructResult {
 /// As [`refocus`].
 pub fn reconstruct(spec: &ReconstructSpec) -> WorkflowResult<ReconstructResult> {
     check_frames(&spec.array, &spec.frames)?;
+    let near = spec.depths.start_m.min(spec.depths.stop_m);
+    beyond_focal_length("--depths-m", near, &spec.array)?;
     let t = Instant::now();
     let depths_m = spec.depths.depths_m();
     let op = aperture_lightfield::refocus::refocus_operator(

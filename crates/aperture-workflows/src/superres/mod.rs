@@ -384,6 +384,13 @@ fn reconstruct(
 ) -> WorkflowResult<(Array2<f64>, SuperresReport, NoiseUsed)> {
     let (r, dim) = (spec.scale, frames[0].dim());
     let (sigma, estimate) = match spec.sigma {
+        Some(s) if !(s.is_finite() && s >= 0.0) => {
+            return Err(WorkflowError::invalid(
+                "--sigma",
+                s,
+                "the noise σ is a finite standard deviation ≥ 0 in the frames' units (leave it out to estimate it)",
+            ))
+        }
         Some(s) => (s, None),
         None => {
             let e = estimate_noise(frames)?;
