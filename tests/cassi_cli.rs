@@ -272,3 +272,52 @@ fn compare_maps_the_regimes() {
     assert_eq!(bright["winner"], "filter-wheel", "{bright}");
     assert!(out.join("regime.csv").exists());
 }
+
+#[test]
+fn an_rgb_scene_is_taken_in_0_1_and_refused_outside_not_clamped() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = design(dir.path(), "rows = 16\ncolumns = 16\n");
+    // a 16×16 mid-grey sRGB scene as float .npy, then the same ×255
+    let grey = dir.path().join("grey.npy");
+    Array3::<f64>::from_elem((16, 16, 3), 0.5)
+        .write_npy(std::fs::File::create(&grey).unwrap())
+        .unwrap();
+    let out = dir.path().join("sim");
+    let o = aperture(&[
+        "cassi",
+        "simulate",
+        &d,
+        "--scene",
+        grey.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let truth =
+        Array3::<f64>::read_npy(std::fs::File::open(out.join("truth.npy")).unwrap()).unwrap();
+    // a flat scene gives one spectrum everywhere, scaled to a maximum of 1
+    let max = truth.iter().fold(0.0_f64, |m, v| m.max(*v));
+    assert!((max - 1.0).abs() < 1e-12, "{max}");
+    let first: Vec<f64> = (0..8).map(|k| truth[[0, 0, k]]).collect();
+    assert!((0..8).all(|k| (truth[[9, 13, k]] - first[k]).abs() < 1e-12));
+
+    let byte = dir.path().join("byte.npy");
+    Array3::<f64>::from_elem((16, 16, 3), 127.0)
+        .write_npy(std::fs::File::create(&byte).unwrap())
+        .unwrap();
+    let refused = dir.path().join("refused");
+    fails_naming(
+        &[
+            "cassi",
+            "simulate",
+            &d,
+            "--scene",
+            byte.to_str().unwrap(),
+            "--out",
+            refused.to_str().unwrap(),
+        ],
+        &refused,
+        "outside [0, 1]",
+    );
+}

@@ -29,16 +29,32 @@ pub fn read_design_masks(design: &CassiDesign) -> Result<Option<Vec<Array2<f64>>
 }
 
 /// An RGB image as `(rows, columns, 3)` sRGB values in [0, 1] (a grayscale
-/// image repeats its channel).
+/// image repeats its channel). Integer images are scaled to [0, 1] by their
+/// type's maximum; a float image must already be in [0, 1] (it is not
+/// clamped: a 0–255 float array would turn white without a word).
 ///
 /// # Errors
-/// [`IoError::Read`] for an unreadable image.
+/// [`IoError::Read`] for an unreadable image or a sample outside [0, 1].
 pub fn read_rgb(path: &Path) -> Result<Array3<f64>, IoError> {
     let img = crate::images::read_image(path, crate::images::ColorMode::PerChannel)?;
     let ch = &img.channels;
+    for (c, plane) in ch.iter().enumerate() {
+        if let Some(((i, j), v)) = plane
+            .indexed_iter()
+            .find(|(_, v)| !(0.0..=1.0).contains(*v))
+        {
+            return Err(IoError::Read {
+                path: path.display().to_string(),
+                reason: format!(
+                    "sample (row {i}, column {j}, channel {c}) = {v} is outside [0, 1]; \
+                     scale the scene to [0, 1] (sRGB-encoded)"
+                ),
+            });
+        }
+    }
     let (h, w) = img.dim();
     Ok(Array3::from_shape_fn((h, w, 3), |(i, j, c)| {
-        ch[c.min(ch.len() - 1)][[i, j]].clamp(0.0, 1.0)
+        ch[c.min(ch.len() - 1)][[i, j]]
     }))
 }
 
