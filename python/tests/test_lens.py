@@ -160,7 +160,7 @@ def traced_f_number():
 def test_opd_sampling_is_chosen_when_not_given_and_checked_when_given():
     singlet = EXAMPLES / "singlet_lac9.toml"
     # 128 samples do not resolve the singlet's wavefront at its paraxial focus
-    with pytest.raises(ValueError, match="use --opd-samples >= "):
+    with pytest.raises(ValueError, match="use opd_samples >= "):
         aperture.lens.psf(singlet, opd_samples=128)
     with pytest.raises(ValueError, match="opd_samples"):
         aperture.lens.psf(singlet, opd_samples=-1)

@@ -471,8 +471,8 @@ impl Check<'_> {
             Some(v) => Some(self.num(
                 &key("thickness_mm"),
                 v,
-                v.get_ref().is_finite(),
-                "a finite thickness in mm",
+                v.get_ref().abs() <= 1e6,
+                "a finite thickness in mm, |t| ≤ 1e6 (1 km)",
             )),
             None if last => None,
             None => {

@@ -214,6 +214,14 @@ pub fn opd_map_about(
             ),
         });
     }
+    if vals.iter().flatten().any(|w| !w.is_finite()) {
+        return Err(LensError::Paraxial {
+            what: "OPD".into(),
+            fix: "a traced path length is not finite (the prescription's distances overflow): \
+                  check its radii and thicknesses"
+                .into(),
+        });
+    }
     let mean = vals.iter().flatten().sum::<f64>() / counts.valid as f64;
     let mut waves = vec![0.0; n * n];
     let mut mask = vec![false; n * n];
