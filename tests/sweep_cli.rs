@@ -304,3 +304,58 @@ fn submit_writes_the_array_and_merge_scripts_and_names_a_missing_sbatch() {
         "{err}"
     );
 }
+
+/// Strehl ratio of the cubic mask `2πα(x³ + y³)` on a square aperture: the
+/// pupil is separable and the sine part odd, so S = (∫₀¹ cos(2παx³) dx)⁴
+/// (midpoint rule, 2·10⁵ panels).
+fn cubic_strehl(alpha_waves: f64) -> f64 {
+    let n = 200_000;
+    let h = 1.0 / n as f64;
+    let i: f64 = (0..n)
+        .map(|k| (std::f64::consts::TAU * alpha_waves * ((k as f64 + 0.5) * h).powi(3)).cos())
+        .sum::<f64>()
+        * h;
+    i.powi(4)
+}
+
+#[test]
+fn an_indexed_key_sweeps_a_phase_term_of_the_base_design() {
+    let t = tmp();
+    let spec = write(
+        t.path(),
+        "cubic.toml",
+        &format!(
+            "base = \"{}\"\ncommand = \"psf\"\n\n[[axis]]\nkey = \"pupil.phase[0].alpha_waves\"\nvalues = [0.0, 5.0, 10.0]\n",
+            example("cubic_f2.toml").display()
+        ),
+    );
+    let out = t.path().join("out");
+    aperture_in(t.path(), &["sweep", "run", s(&spec), "--out", s(&out)]).expect_code(0);
+    let table = merged(&out);
+    let mut lines = table.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header[1], "pupil.phase[0].alpha_waves");
+    let col = header.iter().position(|h| *h == "strehl").unwrap();
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        let alpha: f64 = f[1].parse().unwrap();
+        let strehl: f64 = f[col].parse().unwrap();
+        let want = cubic_strehl(alpha);
+        assert!(
+            ((strehl - want) / want).abs() < 1e-5,
+            "α = {alpha}: {strehl} vs {want}"
+        );
+    }
+    // an index beyond the base's phase terms names the count
+    let bad = write(
+        t.path(),
+        "bad.toml",
+        &format!(
+            "base = \"{}\"\ncommand = \"psf\"\n\n[[axis]]\nkey = \"pupil.phase[3].alpha_waves\"\nvalues = [1.0]\n",
+            example("cubic_f2.toml").display()
+        ),
+    );
+    let r = aperture_in(t.path(), &["sweep", "points", s(&bad)]);
+    r.expect_code(2);
+    assert!(r.stderr.contains("has 1 element(s)"), "{}", r.stderr);
+}

@@ -206,7 +206,8 @@ impl PyDesign {
     /// unchanged. A key is a name found in one section (`f_number=2.8`), a
     /// dotted key (`**{"optics.f_number": 2.8}`) or a section given as a
     /// dict, merged into it (`sampling={"pupil_samples": 512}`); `None`
-    /// removes a key.
+    /// removes a key. `name[K]` indexes a list from 0
+    /// (`**{"pupil.phase[0].alpha_waves": 10}`: the first phase term's).
     ///
     /// Example:
     ///     >>> slow = d.with_(f_number=2.8)

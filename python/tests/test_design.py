@@ -100,3 +100,11 @@ def test_undersampled_phase_is_refused_at_load():
 def test_missing_file_is_a_value_error():
     with pytest.raises(ValueError, match="no such design file"):
         aperture.Design.from_toml("no_such_design.toml")
+
+
+def test_with_an_indexed_key_changes_one_phase_term():
+    d = aperture.Design.from_toml(EXAMPLES / "cubic_f2.toml")
+    strong = d.with_(**{"pupil.phase[0].alpha_waves": 10.0})
+    assert strong.to_dict()["pupil"]["phase"][0]["alpha_waves"] == 10.0
+    with pytest.raises(ValueError, match="has 1 element"):
+        d.with_(**{"pupil.phase[2].alpha_waves": 1.0})

@@ -1,6 +1,10 @@
 //! Editing a design's TOML table by dotted key, the one rule shared by the
 //! Python `Design.with_` and the sweep's axes: a key is `section.key`
-//! (any depth), or a bare key name set in exactly one section.
+//! (any depth), or a bare key name set in exactly one section. A segment
+//! `name[K]` is element `K` (from 0) of the list `name`: a table of an array
+//! of tables on the way (`pupil.phase[0].alpha_waves`, the first phase
+//! term's), or one value of a list at the end
+//! (`analysis.mtf_frequencies_cyc_per_mm[1]`).
 
 use std::fmt;
 
@@ -105,9 +109,12 @@ pub fn set_key(
     };
     let mut t = table;
     for p in parents {
-        let entry = t
-            .entry(p.clone())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        let entry = match indexed(key, p)? {
+            Some((name, k)) => element(key, t, name, k)?,
+            None => t
+                .entry(p.clone())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new())),
+        };
         t = entry.as_table_mut().ok_or_else(|| {
             key_error(
                 key,
@@ -115,6 +122,17 @@ pub fn set_key(
                 "give section.key with an existing section",
             )
         })?;
+    }
+    if let Some((name, k)) = indexed(key, last)? {
+        let Some(v) = value else {
+            return Err(key_error(
+                key,
+                "removing one element of a list",
+                format!("set the whole list {name} instead"),
+            ));
+        };
+        *element(key, t, name, k)? = v;
+        return Ok(());
     }
     match value {
         Some(toml::Value::Table(new)) if t.get(last).is_some_and(toml::Value::is_table) => {
@@ -130,6 +148,50 @@ pub fn set_key(
         }
     }
     Ok(())
+}
+
+/// `name[K]` as `(name, K)`; `None` for a plain segment.
+fn indexed<'a>(key: &str, segment: &'a str) -> Result<Option<(&'a str, usize)>, KeyError> {
+    let Some(open) = segment.find('[') else {
+        return Ok(None);
+    };
+    let (name, rest) = segment.split_at(open);
+    let k = rest
+        .strip_prefix('[')
+        .and_then(|r| r.strip_suffix(']'))
+        .and_then(|r| r.parse::<usize>().ok());
+    match k {
+        Some(k) if !name.is_empty() => Ok(Some((name, k))),
+        _ => Err(key_error(
+            key,
+            format!("{segment} is not name[K]"),
+            "index a list from 0, e.g. pupil.phase[0].alpha_waves",
+        )),
+    }
+}
+
+/// Element `k` of the existing list `name` of `t`.
+fn element<'t>(
+    key: &str,
+    t: &'t mut toml::Table,
+    name: &str,
+    k: usize,
+) -> Result<&'t mut toml::Value, KeyError> {
+    let Some(list) = t.get_mut(name).and_then(toml::Value::as_array_mut) else {
+        return Err(key_error(
+            key,
+            format!("{name} is not a list the design sets"),
+            "index only a list the base design has, e.g. pupil.phase[0] for its first [[pupil.phase]]",
+        ));
+    };
+    let n = list.len();
+    list.get_mut(k).ok_or_else(|| {
+        key_error(
+            key,
+            format!("{name} has {n} element(s), so [{k}] is beyond it"),
+            format!("index from 0 to {}", n.saturating_sub(1)),
+        )
+    })
 }
 
 #[cfg(test)]
@@ -167,6 +229,45 @@ mod tests {
         assert!(e.problem.contains("name is not a section"), "{e}");
         let e = set_key(&mut t, "a..k", Some(toml::Value::Integer(3))).unwrap_err();
         assert!(e.problem.contains("empty segment"), "{e}");
+    }
+
+    #[test]
+    fn an_index_reaches_one_table_of_an_array_or_one_value_of_a_list() {
+        let mut t = table(
+            "[pupil]\nshape = \"square\"\n[[pupil.phase]]\nkind = \"defocus\"\nw20_waves = 0.5\n\
+             [[pupil.phase]]\nkind = \"cubic\"\nalpha_waves = 5.0\n[analysis]\nf = [1.0, 2.0]\n",
+        );
+        set_key(
+            &mut t,
+            "pupil.phase[1].alpha_waves",
+            Some(toml::Value::Float(9.0)),
+        )
+        .unwrap();
+        set_key(&mut t, "analysis.f[0]", Some(toml::Value::Float(3.0))).unwrap();
+        assert_eq!(t["pupil"]["phase"][1]["alpha_waves"].as_float(), Some(9.0));
+        assert_eq!(t["pupil"]["phase"][0]["w20_waves"].as_float(), Some(0.5));
+        assert_eq!(t["analysis"]["f"][0].as_float(), Some(3.0));
+        assert_eq!(t["analysis"]["f"][1].as_float(), Some(2.0));
+        let e = set_key(
+            &mut t,
+            "pupil.phase[2].alpha_waves",
+            Some(toml::Value::Float(1.0)),
+        )
+        .unwrap_err();
+        assert!(
+            e.problem.contains("has 2 element(s)") && e.fix.contains("0 to 1"),
+            "{e}"
+        );
+        let e = set_key(&mut t, "pupil.shape[0]", Some(toml::Value::Float(1.0))).unwrap_err();
+        assert!(e.problem.contains("not a list"), "{e}");
+        let e = set_key(
+            &mut t,
+            "pupil.phase[x].alpha_waves",
+            Some(toml::Value::Float(1.0)),
+        )
+        .unwrap_err();
+        assert!(e.problem.contains("not name[K]"), "{e}");
+        assert!(set_key(&mut t, "analysis.f[1]", None).is_err());
     }
 
     #[test]
