@@ -1,8 +1,8 @@
 //! The OPD sampling of a lens, chosen when not given: the LAC9 singlet at
 //! its paraxial image plane (6.6 waves RMS) is steeper than 128 samples
 //! resolve, so the choice is raised to a count where every step between
-//! neighbouring traced samples is under half a wave (measured here on the
-//! traced map, independently of the core's check), the PSF is the one the
+//! neighbouring traced samples is under half a wave (measured on the
+//! traced map by the lens crate, independently of the core's check), the PSF is the one the
 //! same count gives when asked for, and a lens that 128 samples resolve
 //! keeps 128.
 
@@ -19,28 +19,16 @@ fn example(name: &str) -> LensDesign {
 }
 
 /// The largest OPD change between horizontal or vertical neighbours that
-/// are both traced, waves, on `n` samples across at the first field.
+/// are both traced, waves, on `n` samples across at the first field
+/// ([`aperture_lens::opd::OpdMap::max_step_waves`], the lens crate's own
+/// measure, not the core's pupil check that chooses the sampling).
 fn max_step_waves(d: &LensDesign, n: usize) -> f64 {
     let lens = &d.lens;
     let lam = lens.primary_wavelength_nm;
     let fo = first_order(lens, lam).expect("first order");
-    let m = opd_map(lens, &fo, lens.field_angles_deg[0], lam, n, 0.0).expect("opd");
-    let mut step = 0.0_f64;
-    for i in 0..n {
-        for j in 0..n {
-            let k = i * n + j;
-            if !m.mask[k] {
-                continue;
-            }
-            if j + 1 < n && m.mask[k + 1] {
-                step = step.max((m.waves[k + 1] - m.waves[k]).abs());
-            }
-            if i + 1 < n && m.mask[k + n] {
-                step = step.max((m.waves[k + n] - m.waves[k]).abs());
-            }
-        }
-    }
-    step
+    opd_map(lens, &fo, lens.field_angles_deg[0], lam, n, 0.0)
+        .expect("opd")
+        .max_step_waves()
 }
 
 fn trace(d: &LensDesign, opd_samples: Option<usize>) -> Result<usize, WorkflowError> {
