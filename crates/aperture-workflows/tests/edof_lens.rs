@@ -118,3 +118,30 @@ fn a_fast_singlet_loses_open_and_recovers_stopped_down() {
         "stopped down it is nearly ideal: {ts} vs {is}"
     );
 }
+
+/// The LAC9 singlet opened to f/2 (third-order spherical 16× that of f/4)
+/// needs about 5 000 pupil samples: the study refuses it naming the lens
+/// and its entrance pupil, not a `[sampling]` key a lens file does not have.
+#[test]
+fn a_lens_beyond_the_study_is_refused_naming_the_lens() {
+    let lens = singlet_at(2.0);
+    let design = lens_camera_design(&lens).expect("camera");
+    let sys = &design.system;
+    let sample_m = sys.spectrum.reference_m * sys.f_number / sys.sampling.padding;
+    let scene = Target::SiemensStar.render(64, sample_m).expect("scene");
+    let spec = EdofSpec::for_lens(lens, settings(), scene, None).expect("lens spec");
+    let message = match run(&spec, &Silent) {
+        Ok(_) => panic!("an f/2 spherical-limited singlet passed the study"),
+        Err(e) => e.to_string(),
+    };
+    for part in [
+        "lens = singlet_lac9 at f/2.0",
+        "would need",
+        "at most 1024",
+        "aperture lens",
+        "lens.entrance_pupil_diameter_mm",
+    ] {
+        assert!(message.contains(part), "{part:?} not in: {message}");
+    }
+    assert!(!message.contains("sampling.pupil_samples"), "{message}");
+}

@@ -87,6 +87,14 @@ impl StudyOptics {
         matches!(self, StudyOptics::Lens(_))
     }
 
+    /// The traced lens's name (`None` for the ideal lens).
+    pub fn lens_name(&self) -> Option<&str> {
+        match self {
+            StudyOptics::Lens(l) => Some(&l.design.name),
+            StudyOptics::Ideal => None,
+        }
+    }
+
     /// The clear pupil at `f_number` (the design's is `n0`) and, for a lens,
     /// its wavefront (see the module docs).
     ///

@@ -86,9 +86,47 @@ fn bank_with(
             {
                 cam.pupil_samples = needed_samples.next_multiple_of(8);
             }
+            Err(Error::Undersampled {
+                max_step_waves,
+                pupil_samples,
+                needed_samples,
+            }) if frame.optics.is_lens() => {
+                return Err(lens_beyond_study(
+                    frame,
+                    f_number,
+                    max_step_waves,
+                    pupil_samples,
+                    needed_samples,
+                ))
+            }
             Err(e) => return Err(e.into()),
         }
     }
+}
+
+/// The error of a traced lens whose wavefront (with a candidate's mask and
+/// the range's defocus) needs more pupil samples than the study raises to:
+/// a lens file has no pupil sampling to set, so the fix is the lens.
+fn lens_beyond_study(
+    frame: &Frame,
+    f_number: f64,
+    step_waves: f64,
+    samples: usize,
+    needed: usize,
+) -> WorkflowError {
+    let name = frame.optics.lens_name().unwrap_or("the lens");
+    WorkflowError::invalid(
+        "lens",
+        format!("{name} at f/{f_number:.4}"),
+        format!(
+            "its traced wavefront, with the design's mask and the range's defocus, changes by \
+             {step_waves:.3} waves between neighbouring samples of a {samples}-sample pupil and \
+             would need {needed} samples (the study raises to at most {MAX_PUPIL_SAMPLES}): the \
+             lens is far from diffraction-limited for a wave-optics EDOF study. Check it with \
+             `aperture lens` (spot diagram, Seidel sums), or close \
+             lens.entrance_pupil_diameter_mm"
+        ),
+    )
 }
 
 /// Worst-case PSNR of a bank at the nominal noise.
