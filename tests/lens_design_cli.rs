@@ -277,3 +277,88 @@ fn a_steep_lens_wavefront_is_resolved_without_the_flag_and_refused_with_too_few(
     assert!(r.stderr.contains("use --opd-samples >= "), "{}", r.stderr);
     assert!(!out.exists());
 }
+
+/// The singlet's image plane moved 32.74 mm towards the lens: ~205 waves
+/// RMS of defocus need ~6 000 OPD samples, beyond 2048. `aperture lens`
+/// still writes the rays' results and says why there is no PSF; moving the
+/// image plane moves the RMS best focus by exactly the same 32.74 mm (the
+/// rays are the same); an earlier run's psf.npy is removed; a PSF asked for
+/// with a given sampling is refused.
+#[test]
+fn a_lens_far_from_focus_keeps_its_rays_without_a_psf() {
+    let dir = tmp();
+    let nominal = example("singlet_lac9.toml");
+    let text = std::fs::read_to_string(&nominal).unwrap();
+    assert!(text.contains("thickness_mm = 92.7383463"));
+    let far = dir.path().join("far.toml");
+    std::fs::write(
+        &far,
+        text.replace("thickness_mm = 92.7383463", "thickness_mm = 60"),
+    )
+    .unwrap();
+    let out = dir.path().join("far");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("psf.npy"), b"an earlier run").unwrap();
+    let args = |d: &std::path::Path, o: &std::path::Path| {
+        vec![
+            "lens".to_string(),
+            s(d).into(),
+            "--out".into(),
+            s(o).into(),
+            "--json".into(),
+        ]
+    };
+    let r = aperture_in(dir.path(), &args(&far, &out));
+    r.expect_code(0);
+    r.stderr_has(&[
+        "no PSF or MTF",
+        "more than 2048",
+        "near focus",
+        "OPD map at 128 samples",
+    ]);
+    let v = json(&r.stdout);
+    assert!(v["opd"]["psf_strehl"].is_null(), "{}", v["opd"]);
+    assert_eq!(v["opd"]["samples"].as_u64(), Some(128));
+    assert!(
+        v["opd"]["rms_waves"].as_f64().unwrap() > 100.0,
+        "{}",
+        v["opd"]
+    );
+    assert!(v["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|w| w.as_str().unwrap().contains("no PSF")));
+    for f in [
+        "summary.json",
+        "opd.npy",
+        "spots.svg",
+        "ray_fans.svg",
+        "layout.svg",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    for f in ["psf.npy", "mtf.csv"] {
+        assert!(!out.join(f).exists(), "{f}");
+    }
+    let r0 = aperture_in(dir.path(), &args(&nominal, &dir.path().join("nominal")));
+    r0.expect_code(0);
+    let v0 = json(&r0.stdout);
+    let best = |v: &Value| v["spots"][0]["best_focus_shift_mm"].as_f64().unwrap();
+    let moved = best(&v) - best(&v0);
+    assert!((moved - 32.7383463).abs() < 1e-5, "{moved}");
+    let rms = |v: &Value| v["spots"][0]["rms_best_um"].as_f64().unwrap();
+    assert!(
+        (rms(&v) - rms(&v0)).abs() < 1e-6 * rms(&v0),
+        "{} {}",
+        rms(&v),
+        rms(&v0)
+    );
+    r.stderr_has(&[&format!("{:+.4} mm", best(&v))]);
+    let mut given = args(&far, &dir.path().join("given"));
+    given.extend(["--opd-samples".into(), "1024".into()]);
+    let r = aperture_in(dir.path(), &given);
+    r.expect_code(2);
+    r.stderr_has(&["use --opd-samples >= "]);
+    assert!(!dir.path().join("given").exists());
+}

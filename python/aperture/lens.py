@@ -46,7 +46,10 @@ def trace(design, rays: int = 128, sampling: str = "uniform", opd_samples: int |
     (a list of dicts with ``field_deg``, ``wavelength_nm``, ``rms_um``,
     ``geo_um``, ``rms_chief_um``, ``rays``…), ``.airy_radius_um``,
     ``.opd``), the arrays ``.opd_waves`` (n × n, waves, 0 outside the pupil)
-    and ``.psf`` (unit sum), and the table ``.mtf``.
+    and ``.psf`` (unit sum), and the table ``.mtf``. With ``opd_samples=None``
+    a wavefront that needs more than 2048 samples (an image plane far from
+    focus) has ``.psf`` and ``.mtf`` ``None``, ``opd["psf_strehl"]`` ``None``
+    and a line in ``.warnings``; the rays' results stand.
 
     ``rays`` is the number of samples across the pupil (hexapolar:
     ``rays // 2`` rings). ``opd_samples`` is the number across the OPD map
@@ -61,7 +64,7 @@ def trace(design, rays: int = 128, sampling: str = "uniform", opd_samples: int |
     """
     text, name = _text(design)
     summary, opd, psf, mtf = _native.lens_trace_native(text, name, rays, sampling, _samples(opd_samples))
-    return Result(json.loads(summary), opd_waves=opd, psf=psf, mtf=table(mtf))
+    return Result(json.loads(summary), opd_waves=opd, psf=psf, mtf=None if mtf is None else table(mtf))
 
 
 def scale(design, scales, f_numbers, field_deg: float = 0.0, rays: int = 128) -> Result:

@@ -41,9 +41,15 @@ fn design(text: &str, name: &str) -> Result<aperture_io::lens::LensDesign, Failu
     })
 }
 
-type Traced = (String, Py<PyArray2<f64>>, Py<PyArray2<f64>>, String);
+type Traced = (
+    String,
+    Py<PyArray2<f64>>,
+    Option<Py<PyArray2<f64>>>,
+    Option<String>,
+);
 
-/// Native `lens.trace`: (summary JSON, OPD map in waves, PSF, mtf.csv text).
+/// Native `lens.trace`: (summary JSON, OPD map in waves, PSF, mtf.csv text);
+/// no PSF nor MTF when the wavefront cannot be resolved (a warning says so).
 #[pyfunction]
 #[pyo3(signature = (text, name, rays=128, sampling="uniform", opd_samples=None))]
 pub fn lens_trace_native(
@@ -79,11 +85,11 @@ pub fn lens_trace_native(
         Ok((
             json(&r.summary)?,
             r.opd_waves.clone(),
-            r.psf.data.clone(),
-            r.mtf_csv(),
+            r.psf.as_ref().map(|p| p.data.clone()),
+            r.psf.as_ref().map(|_| r.mtf_csv()),
         ))
     })?;
-    Ok((summary, out2(py, opd), out2(py, psf), mtf))
+    Ok((summary, out2(py, opd), psf.map(|p| out2(py, p)), mtf))
 }
 
 /// Native `lens.scale`: the lens-scale summary JSON.

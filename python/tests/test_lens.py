@@ -170,3 +170,19 @@ def test_opd_sampling_is_chosen_when_not_given_and_checked_when_given():
     chosen = aperture.lens.psf(singlet)
     given = aperture.lens.psf(singlet, opd_samples=n)
     np.testing.assert_array_equal(chosen.data, given.data)
+
+
+def test_a_lens_far_from_focus_has_rays_but_no_psf():
+    # the singlet's image plane 32.74 mm towards the lens: ~205 waves RMS of
+    # defocus, beyond what 2048 OPD samples resolve
+    text = (EXAMPLES / "singlet_lac9.toml").read_text()
+    assert "thickness_mm = 92.7383463" in text
+    far = aperture.lens.trace(text.replace("thickness_mm = 92.7383463", "thickness_mm = 60"), rays=32)
+    near = aperture.lens.trace(EXAMPLES / "singlet_lac9.toml", rays=32)
+    assert far.psf is None and far.mtf is None
+    assert far.opd["psf_strehl"] is None and far.opd["samples"] == 128
+    assert far.opd_waves.shape == (128, 128)
+    assert any("no PSF or MTF" in w for w in far.warnings)
+    moved = far.spots[0]["best_focus_shift_mm"] - near.spots[0]["best_focus_shift_mm"]
+    assert moved == pytest.approx(32.7383463, abs=1e-5)
+    assert near.psf is not None and near.opd["psf_strehl"] > 0

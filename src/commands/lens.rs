@@ -23,8 +23,18 @@ pub fn run(a: &LensArgs) -> Result<()> {
     let summary = serde_json::to_value(&r.summary)?;
     ensure_dir(&a.out)?;
     aperture_io::arrays::write_npy2(&a.out.join("opd.npy"), &r.opd_waves)?;
-    aperture_io::arrays::write_npy2(&a.out.join("psf.npy"), &r.psf.data)?;
-    write_text(&a.out.join("mtf.csv"), &r.mtf_csv())?;
+    let psf_files = match &r.psf {
+        Some(psf) => {
+            aperture_io::arrays::write_npy2(&a.out.join("psf.npy"), &psf.data)?;
+            write_text(&a.out.join("mtf.csv"), &r.mtf_csv())?;
+            " psf.npy, mtf.csv,"
+        }
+        None => {
+            // no PSF this run: an earlier run's files must not pass for this one's
+            remove_stale(&a.out, &["psf.npy", "mtf.csv"])?;
+            ""
+        }
+    };
     for (name, svg) in &figures {
         write_text(&a.out.join(name), svg)?;
     }
@@ -59,16 +69,32 @@ pub fn run(a: &LensArgs) -> Result<()> {
         );
     }
     crate::say!(
-        "OPD         {:.4} waves RMS at {}°, Strehl {:.4} (PSF {:.4})",
+        "OPD         {:.4} waves RMS at {}°, Strehl {:.4} (PSF {})",
         s.opd.rms_waves,
         s.opd.field_deg,
         s.opd.strehl,
-        s.opd.psf_strehl
+        s.opd
+            .psf_strehl
+            .map_or("— not resolved, see the warning".to_string(), |v| format!(
+                "{v:.4}"
+            ))
     );
     crate::say!(
-        "wrote summary.json, opd.npy, psf.npy, mtf.csv, spots.svg, ray_fans.svg, layout.svg to {}",
+        "wrote summary.json, opd.npy,{psf_files} spots.svg, ray_fans.svg, layout.svg to {}",
         a.out.display()
     );
+    Ok(())
+}
+
+/// Removes the `names` in `dir` that exist.
+fn remove_stale(dir: &std::path::Path, names: &[&str]) -> Result<()> {
+    for name in names {
+        let p = dir.join(name);
+        if p.exists() {
+            std::fs::remove_file(&p)
+                .map_err(|e| anyhow::anyhow!("cannot remove the stale {}: {e}", p.display()))?;
+        }
+    }
     Ok(())
 }
 

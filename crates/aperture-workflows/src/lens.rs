@@ -163,8 +163,9 @@ pub struct OpdSummary {
     pub strehl: f64,
     /// Maréchal's `exp(−(2πσ)²)`.
     pub marechal_strehl: f64,
-    /// Strehl ratio of the FFT PSF (the core's).
-    pub psf_strehl: f64,
+    /// Strehl ratio of the FFT PSF (the core's); `None` when the wavefront
+    /// is too strong for a PSF (see [`LensResult::psf`]).
+    pub psf_strehl: Option<f64>,
     /// Always false: tilt is kept (the chief ray is the reference).
     pub tilt_removed: bool,
 }
@@ -245,9 +246,13 @@ pub struct LensResult {
     pub layout_rays: Vec<(f64, Vec<[f64; 2]>)>,
     /// The OPD map, waves, `[y][x]` (0 outside the pupil).
     pub opd_waves: Array2<f64>,
-    /// The PSF of the first field at the primary wavelength.
-    pub psf: Psf,
-    /// Rows of `mtf.csv`.
+    /// The PSF of the first field at the primary wavelength; `None` (with a
+    /// warning) when the automatic OPD sampling cannot resolve the wavefront
+    /// within [`crate::lens_imaging::MAX_OPD_SAMPLES`] (an image plane far
+    /// from focus, a lens far from diffraction-limited): the rays' results
+    /// stand without it.
+    pub psf: Option<Psf>,
+    /// Rows of `mtf.csv` (none without a PSF).
     pub mtf_rows: Vec<MtfRow>,
 }
 
@@ -286,8 +291,9 @@ fn sampling_of(spec: &LensSpec) -> Sampling {
 /// Traces a lens design: see the module docs.
 ///
 /// # Errors
-/// Paraxial or tracing errors of the lens, an undersampled OPD for the PSF
-/// (raise `--opd-samples`), out-of-range spec values.
+/// Paraxial or tracing errors of the lens, an undersampled OPD at the
+/// requested `opd_samples` (raise it, or leave it out), out-of-range spec
+/// values.
 pub fn run(spec: &LensSpec) -> WorkflowResult<LensResult> {
     check_spec(spec)?;
     let lens = &spec.design.lens;
@@ -329,19 +335,12 @@ pub fn run(spec: &LensSpec) -> WorkflowResult<LensResult> {
         .collect::<Result<Vec<_>, _>>()?;
     let layout_rays = layout_rays(lens, &fo)?;
     let through_focus = focus_scan(lens, &fo, &pupil)?;
-    let (opd, opd_waves, psf) = wavefront(spec, &fo)?;
-    let mtf = mtf_of_psf(&psf);
-    let sl = mtf.slices();
-    let mtf_rows = (0..sl.freq_cyc_per_m.len())
-        .map(|k| MtfRow {
-            freq_cyc_per_mm: sl.freq_cyc_per_m[k] * 1e-3,
-            freq_norm: sl.freq_norm[k],
-            mtf_x: sl.x[k],
-            mtf_y: sl.y[k],
-            mtf_radial: sl.radial[k],
-            pixel: None,
-        })
-        .collect();
+    let best_focus_mm = spots
+        .iter()
+        .find(|s| s.field_deg == lens.field_angles_deg[0] && s.wavelength_nm == lam)
+        .map(|s| s.best_focus_shift_mm);
+    let (opd, opd_waves, psf) = wavefront(spec, &fo, best_focus_mm, &mut warnings)?;
+    let mtf_rows = psf.as_ref().map(mtf_rows).unwrap_or_default();
     let st = seidel(lens, &fo);
     let w = wavefront_coefficients(&st.total, lam);
     let summary = LensSummary {
@@ -378,7 +377,7 @@ pub fn run(spec: &LensSpec) -> WorkflowResult<LensResult> {
         spots,
         airy_radius_um: sig(airy_radius_um(lam, fo.f_number)),
         opd: OpdSummary {
-            psf_strehl: sig(psf.strehl),
+            psf_strehl: psf.as_ref().map(|p| sig(p.strehl)),
             ..opd
         },
         through_focus,
@@ -393,6 +392,22 @@ pub fn run(spec: &LensSpec) -> WorkflowResult<LensResult> {
         psf,
         mtf_rows,
     })
+}
+
+/// The rows of `mtf.csv` of `psf`.
+fn mtf_rows(psf: &Psf) -> Vec<MtfRow> {
+    let mtf = mtf_of_psf(psf);
+    let sl = mtf.slices();
+    (0..sl.freq_cyc_per_m.len())
+        .map(|k| MtfRow {
+            freq_cyc_per_mm: sl.freq_cyc_per_m[k] * 1e-3,
+            freq_norm: sl.freq_norm[k],
+            mtf_x: sl.x[k],
+            mtf_y: sl.y[k],
+            mtf_radial: sl.radial[k],
+            pixel: None,
+        })
+        .collect()
 }
 
 fn spot_row(b: &Bundle) -> SpotRow {
@@ -467,12 +482,20 @@ fn focus_scan(
 }
 
 /// The OPD of the first field at the primary wavelength, and its FFT PSF,
-/// on the OPD sampling of `spec` or the one chosen to resolve it.
-fn wavefront(spec: &LensSpec, fo: &FirstOrder) -> WorkflowResult<(OpdSummary, Array2<f64>, Psf)> {
+/// on the OPD sampling of `spec` or the one chosen to resolve it; when the
+/// chosen one cannot (more than the maximum), the map at the last sampling
+/// tried, no PSF and a warning (naming the spots' best focus, mm from the
+/// image plane).
+fn wavefront(
+    spec: &LensSpec,
+    fo: &FirstOrder,
+    best_focus_mm: Option<f64>,
+    warnings: &mut Vec<String>,
+) -> WorkflowResult<(OpdSummary, Array2<f64>, Option<Psf>)> {
     let lens = &spec.design.lens;
     let (field, lam) = (lens.field_angles_deg[0], lens.primary_wavelength_nm);
     let what = format!("{} at {field}° and {lam} nm", spec.design.name);
-    let ((map, sys), n) = crate::lens_imaging::resolve_opd_samples(spec.opd_samples, &what, |n| {
+    let resolved = crate::lens_imaging::resolve_or_give_up(spec.opd_samples, &what, |n| {
         let map = opd_map(lens, fo, field, lam, n, 0.0)?;
         let pupil = Pupil::circle().with(PhaseTerm::Map(crate::lens_imaging::phase_map(&map)));
         let sys = System::new(
@@ -485,8 +508,30 @@ fn wavefront(spec: &LensSpec, fo: &FirstOrder) -> WorkflowResult<(OpdSummary, Ar
         );
         Ok(check_system_sampling(&sys, 0.0).map(|()| (map, sys)))
     })?;
+    let (map, n, psf) = match resolved {
+        Ok(((map, sys), n)) => (map, n, Some(system_psf(&sys, 0.0)?)),
+        Err(u) => {
+            warnings.push(format!(
+                "no PSF or MTF: {}, and resolving it needs {} samples \
+                 across the pupil, more than {}; the wavefront error is too \
+                 large for a diffraction PSF: check that the image plane is near focus{}; \
+                 the spots, fans, Seidel sums and the OPD map at {} samples stand",
+                u.cause(&what),
+                u.needed_samples,
+                crate::lens_imaging::MAX_OPD_SAMPLES,
+                best_focus_mm.map_or(String::new(), |b| format!(
+                    " (the RMS best focus is {b:+.4} mm from it, + away from the lens)"
+                )),
+                u.samples
+            ));
+            (
+                opd_map(lens, fo, field, lam, u.samples, 0.0)?,
+                u.samples,
+                None,
+            )
+        }
+    };
     let data = Array2::from_shape_vec((n, n), map.waves.clone()).expect("n × n samples");
-    let psf = system_psf(&sys, 0.0)?;
     let opd = OpdSummary {
         field_deg: field,
         wavelength_nm: lam,
@@ -495,7 +540,7 @@ fn wavefront(spec: &LensSpec, fo: &FirstOrder) -> WorkflowResult<(OpdSummary, Ar
         pv_waves: sig(map.pv_waves),
         strehl: sig(map.strehl()),
         marechal_strehl: sig(marechal_strehl(map.rms_waves)),
-        psf_strehl: 0.0,
+        psf_strehl: None,
         tilt_removed: false,
     };
     Ok((opd, data, psf))

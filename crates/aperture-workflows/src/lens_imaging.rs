@@ -109,6 +109,29 @@ pub fn check_opd_samples(requested: Option<usize>) -> WorkflowResult<()> {
     }
 }
 
+/// The automatic OPD sampling gave up: resolving the wavefront needs more
+/// than [`MAX_OPD_SAMPLES`] samples across the pupil.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Unresolved {
+    /// The last sampling tried.
+    pub samples: usize,
+    /// Its largest phase step between neighbouring samples, waves.
+    pub step_waves: f64,
+    /// The samples the core's check asks for.
+    pub needed_samples: usize,
+}
+
+impl Unresolved {
+    /// Why, in words, for `what` (the wavefront's name).
+    pub fn cause(&self, what: &str) -> String {
+        format!(
+            "the wavefront of {what} is not resolved: its phase changes by {:.3} waves \
+             between neighbouring pupil samples (over half a wave, π, the PSF aliases)",
+            self.step_waves
+        )
+    }
+}
+
 /// Runs `attempt` (one OPD trace and its phase-sampling check at `n`
 /// samples across the pupil) at the sampling the user asked for, or, when
 /// `requested` is `None`, at [`DEFAULT_OPD_SAMPLES`] raised until the
@@ -126,45 +149,67 @@ pub fn check_opd_samples(requested: Option<usize>) -> WorkflowResult<()> {
 pub fn resolve_opd_samples<T>(
     requested: Option<usize>,
     what: &str,
-    mut attempt: impl FnMut(usize) -> WorkflowResult<Result<T, aperture::Error>>,
+    attempt: impl FnMut(usize) -> WorkflowResult<Result<T, aperture::Error>>,
 ) -> WorkflowResult<(T, usize)> {
+    resolve_or_give_up(requested, what, attempt)?.map_err(|u| {
+        WorkflowError::invalid(
+            "--opd-samples",
+            format!("automatic ({})", u.samples),
+            format!(
+                "{}, and resolving it needs {} samples, more than {MAX_OPD_SAMPLES}; the \
+                 wavefront error is too large for a diffraction PSF here: check that the image \
+                 plane is near focus, or read the spot diagram instead",
+                u.cause(what),
+                u.needed_samples
+            ),
+        )
+    })
+}
+
+/// As [`resolve_opd_samples`], with the automatic sampling's giving up
+/// (more than [`MAX_OPD_SAMPLES`] needed) returned as [`Unresolved`]
+/// instead of an error, for a caller that has results without a PSF.
+///
+/// # Errors
+/// The errors of `attempt`; an undersampled wavefront at the requested
+/// sampling.
+pub fn resolve_or_give_up<T>(
+    requested: Option<usize>,
+    what: &str,
+    mut attempt: impl FnMut(usize) -> WorkflowResult<Result<T, aperture::Error>>,
+) -> WorkflowResult<Result<(T, usize), Unresolved>> {
     check_opd_samples(requested)?;
     let mut n = requested.unwrap_or(DEFAULT_OPD_SAMPLES);
     loop {
-        let (step, needed) = match attempt(n)? {
-            Ok(t) => return Ok((t, n)),
+        let u = match attempt(n)? {
+            Ok(t) => return Ok(Ok((t, n))),
             Err(aperture::Error::Undersampled {
                 max_step_waves,
                 needed_samples,
                 ..
-            }) => (max_step_waves, needed_samples),
+            }) => Unresolved {
+                samples: n,
+                step_waves: max_step_waves,
+                needed_samples,
+            },
             Err(e) => return Err(e.into()),
         };
-        let raised = needed.max(n + 1).next_multiple_of(8);
-        if requested.is_none() && raised <= MAX_OPD_SAMPLES {
-            n = raised;
-            continue;
+        let raised = u.needed_samples.max(n + 1).next_multiple_of(8);
+        match requested {
+            None if raised <= MAX_OPD_SAMPLES => n = raised,
+            None => return Ok(Err(u)),
+            Some(g) => {
+                return Err(WorkflowError::invalid(
+                    "--opd-samples",
+                    g,
+                    format!(
+                        "{}; use --opd-samples >= {}, or leave it out to have it chosen",
+                        u.cause(what),
+                        u.needed_samples
+                    ),
+                ))
+            }
         }
-        let cause = format!(
-            "the wavefront of {what} is not resolved: its phase changes by {step:.3} waves \
-             between neighbouring pupil samples (over half a wave, π, the PSF aliases)"
-        );
-        return Err(match requested {
-            Some(g) => WorkflowError::invalid(
-                "--opd-samples",
-                g,
-                format!("{cause}; use --opd-samples >= {needed}, or leave it out to have it chosen"),
-            ),
-            None => WorkflowError::invalid(
-                "--opd-samples",
-                format!("automatic ({n})"),
-                format!(
-                    "{cause}, and resolving it needs {needed} samples, more than {MAX_OPD_SAMPLES}; \
-                     the wavefront error is too large for a diffraction PSF here: check that the \
-                     image plane is near focus, or read the spot diagram instead"
-                ),
-            ),
-        });
     }
 }
 
