@@ -99,7 +99,7 @@ def test_inputs_are_not_modified_and_other_dtypes_are_accepted(camera):
 
 
 def test_f32_precision_restores_within_001_db_and_bad_values_are_named(camera):
-    # the f32 transform path of convolve, wiener and richardson_lucy: float64
+    # the f32 transform path of convolve, wiener, richardson_lucy and tv_deconvolve: float64
     # images in and out, PSNR within 0.01 dB of f64 (Rust: precision_restore_f32.rs)
     psf = gaussian_psf()
     b64 = aperture.convolve(camera, psf)
@@ -114,6 +114,7 @@ def test_f32_precision_restores_within_001_db_and_bad_values_are_named(camera):
         lambda p: aperture.wiener(b64, psf, 1e-3, prior="flat", precision=p),
         lambda p: aperture.wiener(b64, psf, noise_sigma=1e-3, precision=p),
         lambda p: aperture.richardson_lucy(b64, psf, num_iter=10, precision=p),
+        lambda p: aperture.tv_deconvolve(b64, psf, 1e-3, num_iter=20, precision=p),
     ):
         r64, r32 = call("f64"), call("f32")
         assert r32.dtype == np.float64

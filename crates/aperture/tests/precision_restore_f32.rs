@@ -1,5 +1,5 @@
 //! The f32 transform path of restoration (Wiener, flat and with the fitted
-//! prior, per call and cached per scene; Richardson–Lucy) and of the
+//! prior, per call and cached per scene; Richardson–Lucy; total variation) and of the
 //! periodic forward model, against the f64 path, on the acceptance cases:
 //! the camera image (data/images/camera.png, 512², luminance) blurred by a
 //! defocus PSF (circle, 64 samples, Q = 2, one wave of W20) and by a cubic
@@ -13,8 +13,8 @@ use aperture::fft::Precision;
 use aperture::psf::system_psf;
 use aperture::pupil::{Aperture, PhaseTerm, Pupil};
 use aperture::restore::{
-    convolve_periodic, convolve_periodic_in, psnr, Deconvolver, NoiseLevel, RichardsonLucy,
-    SignalPrior, Wiener,
+    convolve_periodic, convolve_periodic_in, psnr, Boundary, Deconvolver, NoiseLevel,
+    RichardsonLucy, SignalPrior, TotalVariation, Wiener,
 };
 use aperture::system::System;
 use ndarray::Array2;
@@ -144,5 +144,31 @@ fn richardson_lucy_in_f32_restores_within_001_db_of_f64() {
         let (r64, _) = rl.restore(&y, &psf).unwrap();
         let (r32, _) = rl.precision(Precision::F32).restore(&y, &psf).unwrap();
         check(&format!("{name} RL"), &r32, &r64, &truth);
+    }
+}
+
+#[test]
+fn total_variation_in_f32_restores_within_001_db_of_f64() {
+    let truth = camera();
+    for (name, psf) in psfs() {
+        let y = measure(&truth, &psf, 1e-3);
+        for boundary in [Boundary::Periodic, Boundary::Mirror] {
+            // 60 Chambolle–Pock iterations at λ ≈ σ: the rounding of the f32
+            // transforms enters every iterate
+            let tv = TotalVariation::new(1e-3, 60).boundary(boundary);
+            let (r64, rep64) = tv.restore(&y, &psf).unwrap();
+            let (r32, rep32) = tv.precision(Precision::F32).restore(&y, &psf).unwrap();
+            let what = format!("{name} TV {boundary:?}");
+            check(&what, &r32, &r64, &truth);
+            // the objective (sums in f64) follows the f64 run's
+            let (o32, o64) = (
+                rep32.objective.last().unwrap(),
+                rep64.objective.last().unwrap(),
+            );
+            assert!(
+                (o32 - o64).abs() < 1e-4 * o64,
+                "{what}: objective {o32} vs {o64}"
+            );
+        }
     }
 }

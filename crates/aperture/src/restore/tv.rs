@@ -28,11 +28,19 @@
 //! the objective is recorded at every iterate (the data term by Parseval,
 //! without an extra transform). The primal–dual iteration is not monotone
 //! step by step but its objective decreases on average and converges.
+//!
+//! ## Precision
+//! [`TotalVariation::precision`]: with [`Precision::F32`] the two FFTs of
+//! an iteration, the spectra and the Fourier-domain prox run in `f32`; the
+//! primal and dual fields, the projection, the divergence and every sum
+//! (objective, residual) stay `f64`. `f64` (the default) is the same
+//! computation as before the option, bit for bit.
 
-use super::{Boundary, Deconvolver, Problem, RestoreReport};
+use super::{Boundary, Deconvolver, Precision, Problem, RestoreReport};
 use crate::error::{Error, Result};
+use crate::fft::real2::{narrow_c, widen_c, Pooled};
 use ndarray::Array2;
-use num_complex::Complex64;
+use num_complex::Complex;
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -53,18 +61,27 @@ pub struct TotalVariation {
     pub step_ratio: f64,
     /// Edge handling.
     pub boundary: Boundary,
+    /// Width of the transforms (see the module doc).
+    pub precision: Precision,
 }
 
 impl TotalVariation {
     /// Weight `lambda`, `iterations` iterations, the default step ratio,
-    /// periodic boundaries.
+    /// periodic boundaries, `f64` transforms.
     pub fn new(lambda: f64, iterations: usize) -> Self {
         TotalVariation {
             lambda,
             iterations,
             step_ratio: DEFAULT_STEP_RATIO,
             boundary: Boundary::Periodic,
+            precision: Precision::F64,
         }
+    }
+
+    /// The same settings with transforms in another precision.
+    pub fn precision(mut self, precision: Precision) -> Self {
+        self.precision = precision;
+        self
     }
 
     /// The same settings with another boundary treatment.
@@ -131,7 +148,24 @@ impl Deconvolver for TotalVariation {
     ) -> Result<(Array2<f64>, RestoreReport)> {
         let start = Instant::now();
         self.validate()?;
-        let mut problem = Problem::new(measured, psf, self.boundary, 6)?;
+        let b = self.boundary;
+        match self.precision {
+            Precision::F64 => self.run(Problem::new(measured, psf, b, 6)?, start),
+            Precision::F32 => self.run(
+                Problem::<f32>::build(measured, psf, b, 6, true, true, None)?,
+                start,
+            ),
+        }
+    }
+}
+
+impl TotalVariation {
+    /// The iterations on a built problem whose transforms run in `T`.
+    fn run<T: Pooled>(
+        &self,
+        mut problem: Problem<T>,
+        start: Instant,
+    ) -> Result<(Array2<f64>, RestoreReport)> {
         let (rows, cols) = (problem.fft.rows(), problem.fft.cols());
         let n = rows * cols;
         let lambda = self.lambda;
@@ -143,24 +177,25 @@ impl Deconvolver for TotalVariation {
         problem.fft.forward(&data, &mut y_spec);
         let otf = problem.otf.stored();
         // τ·H*·Y and 1/(1 + τ|H|²), both on the half spectrum
-        let hty: Vec<Complex64> = y_spec
+        // (computed in f64 and rounded to T: the identity for f64)
+        let hty: Vec<Complex<T>> = y_spec
             .par_iter()
             .zip(otf.par_iter())
-            .map(|(y, h)| h.conj() * y * tau)
+            .map(|(y, h)| narrow_c(widen_c(*h).conj() * widen_c(*y) * tau))
             .collect();
-        let inv_den: Vec<f64> = otf
+        let inv_den: Vec<T> = otf
             .par_iter()
-            .map(|h| 1.0 / (1.0 + tau * h.norm_sqr()))
+            .map(|h| T::narrow(1.0 / (1.0 + tau * widen_c(*h).norm_sqr())))
             .collect();
-        let data_term = |fft: &super::Fft2, x_spec: &[Complex64]| -> f64 {
+        let data_term = |fft: &super::Fft2<T>, x_spec: &[Complex<T>]| -> f64 {
             0.5 * fft.energy(|kx, ky| {
                 let k = kx * rows + ky;
-                (otf[k] * x_spec[k] - y_spec[k]).norm_sqr()
+                (widen_c(otf[k]) * widen_c(x_spec[k]) - widen_c(y_spec[k])).norm_sqr()
             })
         };
         let y_energy = problem
             .fft
-            .energy(|kx, ky| y_spec[kx * rows + ky].norm_sqr());
+            .energy(|kx, ky| widen_c(y_spec[kx * rows + ky]).norm_sqr());
 
         let mut objective = Vec::with_capacity(self.iterations + 1);
         let mut last_data = data_term(&problem.fft, &y_spec);
@@ -207,7 +242,7 @@ impl Deconvolver for TotalVariation {
             problem.fft.forward(&v, &mut spec);
             spec.par_iter_mut()
                 .zip(hty.par_iter().zip(inv_den.par_iter()))
-                .for_each(|(s, (b, d))| *s = (*s + b) * d);
+                .for_each(|(s, (b, d))| *s = (*s + *b) * *d);
             last_data = data_term(&problem.fft, &spec);
             problem.fft.inverse(&mut spec, &mut v);
             // x̄ = 2x⁺ − x, x = x⁺
