@@ -172,3 +172,31 @@ fn through_focus_of_a_lens_is_polychromatic_unless_monochromatic() {
     assert!(best(&poly) != best(&mono), "{}", best(&poly));
     assert!(f(&poly["best_strehl"]) < f(&mono["best_strehl"]));
 }
+
+/// A lens too far from focus for any PSF (the singlet's image plane 32.7 mm
+/// short): the report, which needs its PSF, is refused naming the file and
+/// `aperture lens` (which traces it without a PSF), not an `--opd-samples`
+/// flag the report does not have; nothing is written.
+#[test]
+fn report_of_a_lens_without_a_psf_names_the_file_and_aperture_lens() {
+    let dir = tmp();
+    let text = std::fs::read_to_string(example("singlet_lac9.toml")).unwrap();
+    assert!(text.contains("thickness_mm = 92.7383463"));
+    let far = dir.path().join("far.toml");
+    std::fs::write(
+        &far,
+        text.replace("thickness_mm = 92.7383463", "thickness_mm = 60"),
+    )
+    .unwrap();
+    let rep = dir.path().join("rep");
+    let r = aperture_in(dir.path(), &["report", s(&far), "--out", s(&rep)]);
+    r.expect_code(2);
+    r.stderr_has(&[
+        "invalid lens design",
+        "far.toml",
+        "more than 2048",
+        "`aperture lens ",
+    ]);
+    assert!(!r.stderr.contains("--opd-samples"), "{}", r.stderr);
+    assert!(!rep.exists());
+}

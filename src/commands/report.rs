@@ -81,7 +81,8 @@ fn load(paths: &[std::path::PathBuf]) -> Result<Loaded> {
             let mut d = aperture_workflows::lens_imaging::imaging_design(
                 &lens,
                 &super::lens::lens_pupil(None, None),
-            )?;
+            )
+            .map_err(|e| lens_without_psf(p, e))?;
             // the lens file's [edof] drives the report's EDOF search on the traced lens
             d.edof = lens.edof.clone();
             designs.push(d);
@@ -91,6 +92,25 @@ fn load(paths: &[std::path::PathBuf]) -> Result<Loaded> {
         }
     }
     Ok((designs, arrays, lenses))
+}
+
+/// A lens whose wavefront the automatic OPD sampling cannot resolve: the
+/// report has no `--opd-samples` to name, so the error names the file and
+/// the command that still traces it.
+fn lens_without_psf(path: &std::path::Path, e: aperture_workflows::WorkflowError) -> anyhow::Error {
+    match e {
+        aperture_workflows::WorkflowError::InvalidSpec { field, fix, .. }
+            if field == "--opd-samples" =>
+        {
+            anyhow::anyhow!(
+                "invalid lens design {}: {fix}. The report's PSF, MTF and EDOF sections need a \
+                 diffraction PSF; `aperture lens {}` traces its rays without one",
+                path.display(),
+                path.display()
+            )
+        }
+        e => e.into(),
+    }
 }
 
 /// The scene of the EDOF search section when the first design's `[edof]`

@@ -190,7 +190,7 @@ pub fn build_report(
     progress.advance(1);
     progress.stage("EDOF: mask search and noise regimes", 0);
     let mut extras = extras;
-    extras.push(edof_search(spec)?);
+    extras.push(edof_search_section(spec));
     progress.advance(1);
     if !spec.arrays.is_empty() {
         progress.stage("superresolution of the acceptance array", 0);
@@ -214,6 +214,23 @@ pub fn build_report(
     }
     progress.stage("plots and page", 0);
     render(&results, &arrays, &edof, spec, extras)
+}
+
+/// The EDOF search section of [`edof_search`]; a study the first design
+/// cannot support (a lens too aberrated for the study's wave model) is a
+/// paragraph of the section saying why, not a missing report.
+pub fn edof_search_section(spec: &ReportSpec) -> ReportSection {
+    edof_search(spec).unwrap_or_else(|e| {
+        let mut s = ReportSection::not_computed(
+            sections::edof_search::ID.into(),
+            sections::edof_search::TITLE.into(),
+            "EDOF search",
+            "edof_study".into(),
+            &e,
+        );
+        s.after = Some("edof");
+        s
+    })
 }
 
 /// The EDOF search section: the study of `aperture edof` on the first
@@ -254,18 +271,12 @@ fn lens_section(l: &LensDesign, k: usize, max_memory_gb: f64) -> ReportSection {
         sections::lens::section(&r, k)
     };
     computed().unwrap_or_else(|e| {
-        let mut s = ReportSection::without_json(
-            crate::html::Section {
-                id: format!("{}-{k}", sections::lens::ID),
-                title: format!("{}: {}", sections::lens::TITLE, l.name),
-                blocks: vec![crate::html::Block::Text(format!("not computed: {e}"))],
-            },
-            Vec::new(),
-        );
-        s.console = vec![format!("lens section of {} not computed: {e}", l.name)];
-        s.json = (
+        let mut s = ReportSection::not_computed(
+            format!("{}-{k}", sections::lens::ID),
+            format!("{}: {}", sections::lens::TITLE, l.name),
+            &format!("lens section of {}", l.name),
             format!("lens_{k}"),
-            serde_json::json!({ "error": e.to_string() }),
+            &e,
         );
         s.after = Some("through-focus");
         s
@@ -280,20 +291,13 @@ fn cassi_section(c: &aperture_io::cassi::CassiDesign, k: usize) -> ReportSection
         sections::spectral::section(&r, k)
     };
     computed().unwrap_or_else(|e| {
-        let mut s = ReportSection::without_json(
-            crate::html::Section {
-                id: format!("{}-{k}", sections::spectral::ID),
-                title: format!("{}: {}", sections::spectral::TITLE, c.name),
-                blocks: vec![crate::html::Block::Text(format!("not computed: {e}"))],
-            },
-            Vec::new(),
-        );
-        s.console = vec![format!("CASSI section of {} not computed: {e}", c.name)];
-        s.json = (
+        ReportSection::not_computed(
+            format!("{}-{k}", sections::spectral::ID),
+            format!("{}: {}", sections::spectral::TITLE, c.name),
+            &format!("CASSI section of {}", c.name),
             format!("cassi_{k}"),
-            serde_json::json!({ "error": e.to_string() }),
-        );
-        s
+            &e,
+        )
     })
 }
 

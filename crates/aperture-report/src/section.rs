@@ -59,6 +59,30 @@ impl ReportSection {
         })
     }
 
+    /// The section `id` / `title` of a stage that failed: one paragraph
+    /// "not computed: …", the same line on the console (`what` names the
+    /// stage) and `{"error": …}` under `key` in `report.json`, so that the
+    /// rest of the report is still written.
+    pub fn not_computed(
+        id: String,
+        title: String,
+        what: &str,
+        key: String,
+        error: &dyn std::fmt::Display,
+    ) -> Self {
+        ReportSection {
+            section: Section {
+                id,
+                title,
+                blocks: vec![crate::html::Block::Text(format!("not computed: {error}"))],
+            },
+            files: Vec::new(),
+            console: vec![format!("{what} not computed: {error}")],
+            json: (key, serde_json::json!({ "error": error.to_string() })),
+            after: None,
+        }
+    }
+
     /// Whether the section has an entry of its own in `report.json`.
     pub fn has_json(&self) -> bool {
         !self.json.0.is_empty()
