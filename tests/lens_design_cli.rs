@@ -5,7 +5,7 @@
 use serde_json::Value;
 
 mod common;
-use common::{aperture_in, example, s, tmp};
+use common::{aperture_in, example, s, singlet_far_from_focus, tmp};
 
 fn json(stdout: &str) -> Value {
     serde_json::from_str(stdout.trim()).unwrap_or_else(|e| panic!("not JSON ({e}): {stdout}"))
@@ -288,14 +288,7 @@ fn a_steep_lens_wavefront_is_resolved_without_the_flag_and_refused_with_too_few(
 fn a_lens_far_from_focus_keeps_its_rays_without_a_psf() {
     let dir = tmp();
     let nominal = example("singlet_lac9.toml");
-    let text = std::fs::read_to_string(&nominal).unwrap();
-    assert!(text.contains("thickness_mm = 92.7383463"));
-    let far = dir.path().join("far.toml");
-    std::fs::write(
-        &far,
-        text.replace("thickness_mm = 92.7383463", "thickness_mm = 60"),
-    )
-    .unwrap();
+    let far = singlet_far_from_focus(dir.path());
     let out = dir.path().join("far");
     std::fs::create_dir(&out).unwrap();
     std::fs::write(out.join("psf.npy"), b"an earlier run").unwrap();

@@ -7,7 +7,7 @@
 use serde_json::Value;
 
 mod common;
-use common::{aperture_in, example, read_json, s, tmp};
+use common::{aperture_in, example, read_json, s, singlet_far_from_focus, tmp};
 
 fn json(stdout: &str) -> Value {
     serde_json::from_str(stdout.trim()).unwrap_or_else(|e| panic!("not JSON ({e}): {stdout}"))
@@ -180,14 +180,7 @@ fn through_focus_of_a_lens_is_polychromatic_unless_monochromatic() {
 #[test]
 fn report_of_a_lens_without_a_psf_names_the_file_and_aperture_lens() {
     let dir = tmp();
-    let text = std::fs::read_to_string(example("singlet_lac9.toml")).unwrap();
-    assert!(text.contains("thickness_mm = 92.7383463"));
-    let far = dir.path().join("far.toml");
-    std::fs::write(
-        &far,
-        text.replace("thickness_mm = 92.7383463", "thickness_mm = 60"),
-    )
-    .unwrap();
+    let far = singlet_far_from_focus(dir.path());
     let rep = dir.path().join("rep");
     let r = aperture_in(dir.path(), &["report", s(&far), "--out", s(&rep)]);
     r.expect_code(2);

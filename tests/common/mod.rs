@@ -113,3 +113,22 @@ pub fn read_json(path: &Path) -> Value {
         .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{} is not JSON: {e}", path.display()))
 }
+
+/// The LAC9 singlet of the examples with its image plane 32.7383463 mm
+/// towards the lens (last thickness 60 mm instead of 92.7383463 mm), written
+/// into `dir`: ~205 waves RMS of defocus, beyond any PSF the OPD sampling
+/// resolves.
+pub fn singlet_far_from_focus(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string(example("singlet_lac9.toml")).expect("example singlet");
+    assert!(
+        text.contains("thickness_mm = 92.7383463"),
+        "the example changed"
+    );
+    let far = dir.join("far.toml");
+    std::fs::write(
+        &far,
+        text.replace("thickness_mm = 92.7383463", "thickness_mm = 60"),
+    )
+    .expect("write far.toml");
+    far
+}

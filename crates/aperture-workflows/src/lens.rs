@@ -512,13 +512,9 @@ fn wavefront(
         Ok(((map, sys), n)) => (map, n, Some(system_psf(&sys, 0.0)?)),
         Err(u) => {
             warnings.push(format!(
-                "no PSF or MTF: {}, and resolving it needs {} samples \
-                 across the pupil, more than {}; the wavefront error is too \
-                 large for a diffraction PSF: check that the image plane is near focus{}; \
-                 the spots, fans, Seidel sums and the OPD map at {} samples stand",
-                u.cause(&what),
-                u.needed_samples,
-                crate::lens_imaging::MAX_OPD_SAMPLES,
+                "no PSF or MTF: {}: check that the image plane is near focus{}; the spots, \
+                 fans, Seidel sums and the OPD map at {} samples stand",
+                u.explain(&what),
                 best_focus_mm.map_or(String::new(), |b| format!(
                     " (the RMS best focus is {b:+.4} mm from it, + away from the lens)"
                 )),

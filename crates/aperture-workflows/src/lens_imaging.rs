@@ -130,6 +130,18 @@ impl Unresolved {
             self.step_waves
         )
     }
+
+    /// [`Unresolved::cause`] with the samples it would need: the first half
+    /// of both the error of [`resolve_opd_samples`] and the warning of a
+    /// caller that goes on without a PSF.
+    pub fn explain(&self, what: &str) -> String {
+        format!(
+            "{}, and resolving it needs {} samples across the pupil, more than \
+             {MAX_OPD_SAMPLES}; the wavefront error is too large for a diffraction PSF",
+            self.cause(what),
+            self.needed_samples
+        )
+    }
 }
 
 /// Runs `attempt` (one OPD trace and its phase-sampling check at `n`
@@ -156,11 +168,8 @@ pub fn resolve_opd_samples<T>(
             "--opd-samples",
             format!("automatic ({})", u.samples),
             format!(
-                "{}, and resolving it needs {} samples, more than {MAX_OPD_SAMPLES}; the \
-                 wavefront error is too large for a diffraction PSF here: check that the image \
-                 plane is near focus, or read the spot diagram instead",
-                u.cause(what),
-                u.needed_samples
+                "{}: check that the image plane is near focus, or read the spot diagram instead",
+                u.explain(what)
             ),
         )
     })
