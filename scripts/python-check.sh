@@ -16,18 +16,18 @@ trap 'rm -rf "$work"' EXIT
 "$python" -m venv "$work/venv"
 py="$work/venv/bin/python"
 "$py" -m pip install -q --upgrade pip
-echo "== pip install ./python"
+echo "== pip install ./python ($SECONDS s)"
 "$py" -m pip install -q ./python
-echo "== the README's line"
+echo "== the README's line ($SECONDS s)"
 strehl=$("$py" -c "import aperture; print(aperture.psf(aperture.Design.from_toml('examples/clear_f2.toml')).strehl)")
 echo "strehl = $strehl"
 [ "$strehl" = "1.0" ] || { echo "python-check: expected 1.0" >&2; exit 1; }
-echo "== test oracles"
+echo "== test oracles ($SECONDS s)"
 # prysm 0.21 imports pkg_resources, which setuptools 81 removed
 "$py" -m pip install -q pytest scikit-image scipy prysm "setuptools<81" "dask[distributed]" "optiland==0.6.3"
-echo "== pytest python/tests"
+echo "== pytest python/tests ($SECONDS s)"
 set +e
-APERTURE_REQUIRE_PEERS=1 "$py" -m pytest -q python/tests
+APERTURE_REQUIRE_PEERS=1 "$py" -m pytest -q --durations=10 python/tests
 rc=$?
 set -e
 if [ "$rc" -eq 5 ]; then
