@@ -8,9 +8,11 @@
 //! Outputs are new float64 arrays that numpy takes over without a copy.
 
 use crate::errors::{invalid, Failure};
-use ndarray::{Array2, Array3, Ix2, Ix3};
+use ndarray::{Array, Array2, Array3, ArrayView, Dimension, Ix2, Ix3};
 use numpy::{AllowTypeChange, PyArrayLikeDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// An input array of any shape, as float64.
 pub type AnyArray<'py> = PyArrayLikeDyn<'py, f64, AllowTypeChange>;
@@ -26,6 +28,47 @@ fn finite(name: &str, values: impl Iterator<Item = f64>) -> Result<(), Failure> 
         }
     }
     Ok(())
+}
+
+/// Samples below which an input is copied on the calling thread alone.
+const PARALLEL_COPY_MIN: usize = 1 << 18;
+
+/// A Rust-owned copy of `v`, every sample checked finite in the same pass.
+///
+/// A C-contiguous input of at least [`PARALLEL_COPY_MIN`] samples (2 MB) is
+/// copied by all threads, each checking what it copies while it is in
+/// registers: on a 2048² image this replaces a check pass and a copy pass
+/// (three streams of 32 MB) by one copy. The error, on the rare failure,
+/// comes from a second scan that names the first non-finite sample.
+fn owned_finite<D: Dimension>(
+    name: &str,
+    v: ArrayView<'_, f64, D>,
+) -> Result<Array<f64, D>, Failure> {
+    let shape_error = |e: ndarray::ShapeError| invalid(name, e, "give a C-ordered numeric array");
+    let owned = match v.as_slice() {
+        Some(src) if src.len() >= PARALLEL_COPY_MIN => {
+            let bad = AtomicBool::new(false);
+            let mut data = Vec::with_capacity(src.len());
+            src.par_iter()
+                .with_min_len(1 << 14)
+                .map(|&x| {
+                    if !x.is_finite() {
+                        bad.store(true, Ordering::Relaxed);
+                    }
+                    x
+                })
+                .collect_into_vec(&mut data);
+            if bad.load(Ordering::Relaxed) {
+                finite(name, src.iter().copied())?;
+            }
+            Array::from_shape_vec(v.raw_dim(), data).map_err(shape_error)?
+        }
+        _ => {
+            finite(name, v.iter().copied())?;
+            v.to_owned()
+        }
+    };
+    Ok(owned)
 }
 
 /// A 2D image `(ny, nx)`, non-empty and finite.
@@ -45,8 +88,7 @@ pub fn image(name: &str, a: &AnyArray<'_>) -> Result<Array2<f64>, Failure> {
             "give a non-empty 2D array",
         ));
     }
-    finite(name, v.iter().copied())?;
-    Ok(v.to_owned())
+    owned_finite(name, v)
 }
 
 /// A stack `(k, ny, nx)` of 2D frames (a 3D array or a list of 2D arrays).

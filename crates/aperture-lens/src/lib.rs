@@ -48,6 +48,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod bundle;
 pub mod error;
 pub mod glass;
 pub mod launch;

@@ -27,19 +27,27 @@
 //! shift per plane, `W20·λ₀/λ` waves at each wavelength
 //! ([`aperture::spectral_focus`]).
 //!
-//! Limitation: the PSF is laid out on the paraxial scale (sample λN/Q, the
-//! same in x and y). Off axis the true pattern on a flat image plane is
-//! stretched by about `1/cos θ'` sagittally and `1/cos³ θ'` tangentially
-//! (θ' the chief ray's image-space angle; the obliquity of the reference
-//! sphere and of the plane); this is not applied, so at the Cooke triplet's
-//! 20° field (θ' ≈ 19°) the tangential scale is about 17 % small. On axis
-//! the scale is exact.
+//! Off axis the bundle converges obliquely on the flat image plane, and its
+//! pattern there is wider than the paraxial layout (sample λN/Q): the
+//! polychromatic PSF and through focus lay each wavelength's pattern out
+//! stretched by [`aperture_lens::bundle::image_stretch`] (the traced
+//! bundle's direction-cosine slopes against the on-axis ones; about
+//! `1/cos θ'` sagittally and `1/cos³ θ'` tangentially, θ' the chief ray's
+//! image-space angle: 1.06 and 1.19 at the Cooke triplet's 20° field), by
+//! the MFT ([`aperture::psf::mono_psf_stretched`]). On axis the stretch is
+//! exactly 1. Left out: the nonlinear part of the pupil-to-direction map
+//! (pupil distortion), and through focus the obliquity of the planes' shift
+//! (a plane's defocus stays the paraxial `W20·ρ²`; the true shift also walks
+//! the pattern along the chief ray by `Δz·tan θ'`). The monochromatic
+//! [`imaging_design`] (FFT path of the core: the EDOF study and the report's
+//! imaging sections, at the lens's first field) keeps the paraxial layout
+//! off axis.
 
 use crate::psf::{psf_result, PsfResult};
 use crate::through_focus::{result_of, ThroughFocusResult, ThroughFocusSpec};
 use crate::{WorkflowError, WorkflowResult};
 use aperture::memory;
-use aperture::psf::{check_system_sampling, spectral_psf, SpectralPart};
+use aperture::psf::{check_system_sampling, spectral_psf_defocused, SpectralPart};
 use aperture::pupil::map::SampledMap;
 use aperture::pupil::SampledPupil;
 use aperture::pupil::{PhaseTerm, Pupil};
@@ -47,6 +55,7 @@ use aperture::spectral_focus::{spectral_through_focus, SpectralOptics};
 use aperture::system::{Sampling, Spectrum, System};
 use aperture_io::design::Design;
 use aperture_io::lens::LensDesign;
+use aperture_lens::bundle::image_stretch;
 use aperture_lens::opd::{chief_point_mm, opd_map, opd_map_about, OpdMap, Reference};
 use aperture_lens::paraxial::{first_order, FirstOrder};
 use ndarray::Array2;
@@ -346,14 +355,23 @@ pub fn lens_psf(
     let (design, fo, pupils) = spectral_design(d, spec, 0.0)?;
     memory::check("the PSF", memory::psf_bytes(&design.system), max_memory_gb)?;
     let parts = spectral_parts(d, &pupils);
-    let psf = spectral_psf(
+    let zero = vec![0.0; parts.len()];
+    let psf = spectral_psf_defocused(
         &parts,
-        0.0,
+        &zero,
         fo.f_number,
         spec.padding,
         d.lens.primary_wavelength_nm * 1e-9,
+        stretch_of(d, &fo, spec)?,
     )?;
     Ok(psf_result(&design, psf))
+}
+
+/// The off-axis stretch of the field's image (see the module docs), at the
+/// primary wavelength for every wavelength.
+fn stretch_of(d: &LensDesign, fo: &FirstOrder, spec: &LensPupilSpec) -> WorkflowResult<[f64; 2]> {
+    let field = field_of(d, spec)?;
+    Ok(image_stretch(&d.lens, fo, field, d.lens.primary_wavelength_nm)?)
 }
 
 /// The lens's imaging design with its full spectrum, the primary
@@ -455,6 +473,7 @@ pub fn lens_through_focus(
         f_number: fo.f_number,
         padding: spec.padding,
         reference_m: d.lens.primary_wavelength_nm * 1e-9,
+        image_stretch: stretch_of(d, &fo, spec)?,
     };
     let tf = spectral_through_focus(&parts, optics, w20_waves, &design.mtf_frequencies_cyc_per_m)?;
     Ok(result_of(&design, tf))
@@ -463,8 +482,10 @@ pub fn lens_through_focus(
 /// The through focus of a lens design as `aperture through-focus` and
 /// Python's `aperture.lens.through_focus` run it: polychromatic
 /// ([`lens_through_focus`]) when the lens has several wavelengths and
-/// `monochromatic` is false, else the primary wavelength's through focus of
-/// [`imaging_design`] (the core's FFT path).
+/// `monochromatic` is false, else the primary wavelength's through focus:
+/// on axis that of [`imaging_design`] (the core's FFT path), off axis
+/// [`lens_through_focus`] of the primary wavelength alone (the stretched
+/// image of the module docs).
 ///
 /// # Errors
 /// As [`lens_through_focus`] or [`crate::through_focus::through_focus`].
@@ -477,6 +498,15 @@ pub fn lens_focus_stack(
 ) -> WorkflowResult<ThroughFocusResult> {
     if !monochromatic && d.lens.wavelengths_nm.len() > 1 {
         return lens_through_focus(d, spec, w20_waves, max_memory_gb);
+    }
+    let l0 = d.lens.primary_wavelength_nm;
+    if stretch_of(d, &first_order(&d.lens, l0)?, spec)? != [1.0, 1.0] {
+        // off axis the core's FFT cannot stretch the image: the primary
+        // wavelength alone through the MFT path
+        let mut mono = d.clone();
+        mono.lens.wavelengths_nm = vec![l0];
+        mono.weights = vec![1.0];
+        return lens_through_focus(&mono, spec, w20_waves, max_memory_gb);
     }
     let max_w20 = w20_waves.iter().fold(0.0_f64, |m, w| m.max(w.abs()));
     crate::through_focus::through_focus(&ThroughFocusSpec {

@@ -1,5 +1,6 @@
 //! The polychromatic through focus of a traced lens: with one wavelength it
-//! is the monochromatic through focus (MFT against FFT); the Cooke triplet's
+//! is the monochromatic through focus on axis (MFT against FFT; off axis the
+//! MFT path stretches the image, tests/lens_off_axis.rs); the Cooke triplet's
 //! polychromatic best focus lies between its per-wavelength best foci
 //! (longitudinal colour).
 
@@ -30,9 +31,9 @@ fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
 #[test]
 fn one_wavelength_polychromatic_through_focus_is_the_monochromatic_one() {
     let mut d = example("cooke_triplet.toml");
-    d.lens = d.lens.monochromatic(14.0, 550.0);
+    d.lens = d.lens.monochromatic(0.0, 550.0);
     d.weights = vec![1.0];
-    let s = spec(14.0, 96);
+    let s = spec(0.0, 96);
     let w20: Vec<f64> = (0..9).map(|k| -1.0 + 0.25 * k as f64).collect();
     let poly = lens_through_focus(&d, &s, &w20, 1.0).expect("polychromatic");
     let mono = through_focus(&ThroughFocusSpec {

@@ -137,10 +137,12 @@ fn cooke_through_focus_best_plane_is_the_traced_best_focus() {
 #[test]
 fn one_wavelength_spectral_psf_is_the_monochromatic_psf() {
     let mut d = example("cooke_triplet.toml");
-    d.lens = d.lens.monochromatic(14.0, 550.0);
+    // on axis: off axis the spectral path stretches the image and the FFT
+    // path does not (tests/lens_off_axis.rs)
+    d.lens = d.lens.monochromatic(0.0, 550.0);
     d.weights = vec![1.0];
     let s = LensPupilSpec {
-        field_deg: Some(14.0),
+        field_deg: Some(0.0),
         ..spec(96)
     };
     let poly = lens_psf(&d, &s, 1.0).expect("spectral");
@@ -264,17 +266,16 @@ fn off_axis_polychromatic_centroid_keeps_lateral_colour() {
     assert!(psf_x_um.abs() < 0.05, "{psf_x_um}");
     // several µm of lateral colour, found within a tenth of a PSF sample
     assert!(want_y_um.abs() > 2.0, "{want_y_um}");
-    // The PSF is laid out on the paraxial scale λN/Q: off axis the
-    // flat image plane stretches the true pattern by about 1/cos³θ'
-    // tangentially (θ' the chief ray's image-space angle), which this model
-    // does not apply (a limitation written in the module docs). So the
-    // centroid lands at the rays' centroid × cos³θ', to the pupil
-    // aberration of the lens (a few %).
+    // The PSF is laid out stretched by the bundle's obliquity (about
+    // 1/cos³θ' tangentially, θ' the chief ray's image-space angle): the
+    // centroid lands at the rays' centroid. On the paraxial scale λN/Q it
+    // would land at the rays' centroid × cos³θ' (0.84 here), as it did
+    // before the stretch.
     let b = Bundle::trace(&d.lens, field, 480.0, Sampling::Uniform(3)).expect("chief");
     let cos3 = b.chief.d[2].powi(3);
     let ratio = psf_y_um / want_y_um;
     assert!(
-        (ratio - cos3).abs() < 0.03,
+        (ratio - 1.0).abs() < 0.01 && cos3 < 0.9,
         "PSF centroid {psf_y_um} µm vs rays {want_y_um} µm: ratio {ratio}, cos³θ' {cos3}"
     );
 }

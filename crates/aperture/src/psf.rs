@@ -380,14 +380,37 @@ pub fn mono_psf_on_grid(
     f_number: f64,
     grid: &Grid,
 ) -> Result<Array2<f64>> {
+    mono_psf_stretched(pupil, scale, w20, wavelength_m, f_number, grid, [1.0, 1.0])
+}
+
+/// As [`mono_psf_on_grid`], the pattern stretched by `stretch = [s_x, s_y]`
+/// on the image plane: the intensity at `(x, y)` is that of the unstretched
+/// PSF at `(x/s_x, y/s_y)`, divided by `s_x·s_y` (energy per pixel kept).
+/// It is the PSF of a pupil whose image-space ray bundle spans `1/s` of the
+/// numerical aperture `1/(2N)` along each axis (the Fraunhofer kernel
+/// `exp(i2π·(L·x + M·y)/λ)` over the bundle's direction cosines L, M;
+/// Goodman §6.3 in the Debye form), as an off-axis field of a lens.
+///
+/// # Errors
+/// As [`mono_psf_on_grid`].
+pub fn mono_psf_stretched(
+    pupil: &SampledPupil,
+    scale: f64,
+    w20: f64,
+    wavelength_m: f64,
+    f_number: f64,
+    grid: &Grid,
+    stretch: [f64; 2],
+) -> Result<Array2<f64>> {
     check_phase_sampling(pupil, scale, w20)?;
     let n = pupil.n();
     let q = wavelength_m * f_number / grid.dx;
-    let mft = Mft::new(n, grid.cols, q, 0.0, 0.0);
+    let (qx, qy) = (q * stretch[0], q * stretch[1]);
+    let mft = Mft::anisotropic(n, grid.cols, [qx, qy], [0.0, 0.0]);
     let mut field = vec![Complex64::default(); n * n];
     pupil.field_into(scale, w20, &mut field);
     let e = mft.forward(&field);
-    let norm = 1.0 / ((n as f64 * q).powi(2) * pupil.energy());
+    let norm = 1.0 / ((n as f64 * qx) * (n as f64 * qy) * pupil.energy());
     let m = grid.cols;
     Ok(Array2::from_shape_fn((m, m), |(i, j)| {
         e[i * m + j].norm_sqr() * norm
@@ -511,7 +534,7 @@ pub fn spectral_psf(
     reference_m: f64,
 ) -> Result<Psf> {
     let w20_each: Vec<f64> = parts.iter().map(|p| w20 * p.phase_scale).collect();
-    spectral_psf_defocused(parts, &w20_each, f_number, padding, reference_m)
+    spectral_psf_defocused(parts, &w20_each, f_number, padding, reference_m, [1.0, 1.0])
 }
 
 /// As [`spectral_psf`], with each part's extra defocus given on its own:
@@ -523,14 +546,27 @@ pub fn spectral_psf(
 ///
 /// # Errors
 /// As [`spectral_psf`], and [`crate::Error::InvalidInput`] when
-/// `w20_each` does not have one value per part.
+/// `w20_each` does not have one value per part or a stretch is not positive.
+///
+/// `image_stretch = [s_x, s_y]` lays every wavelength's pattern out `s`
+/// times wider along x and y ([`mono_psf_stretched`]; `[1, 1]`: the
+/// paraxial layout). The Strehl ratio is unchanged by it: the
+/// aberration-free reference is stretched alike.
 pub fn spectral_psf_defocused(
     parts: &[SpectralPart<'_>],
     w20_each: &[f64],
     f_number: f64,
     padding: f64,
     reference_m: f64,
+    image_stretch: [f64; 2],
 ) -> Result<Psf> {
+    if let Some(s) = image_stretch.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
+        return Err(crate::Error::invalid(
+            "image stretch",
+            s,
+            "the off-axis stretch of the image must be a positive number",
+        ));
+    }
     if w20_each.len() != parts.len() {
         return Err(crate::Error::invalid(
             "defocus per wavelength",
@@ -578,13 +614,14 @@ pub fn spectral_psf_defocused(
     let n = n_px as f64;
     for (part, &w20) in parts.iter().zip(w20_each) {
         let (pupil, scale, l, wt) = (part.pupil, part.phase_scale, part.wavelength_m, part.weight);
-        let p = mono_psf_on_grid(pupil, scale, w20, l, f_number, &grid)?;
+        let p = mono_psf_stretched(pupil, scale, w20, l, f_number, &grid, image_stretch)?;
         energy += wt * p.sum();
         sum.scaled_add(wt, &p);
         // on-axis values in energy per pixel: aberrated and aberration-free
         let a_sum = pupil.amplitude_sum();
         let q = l * f_number / grid.dx;
-        let peak0 = a_sum * a_sum / ((n * q).powi(2) * pupil.energy());
+        let (qx, qy) = (q * image_stretch[0], q * image_stretch[1]);
+        let peak0 = a_sum * a_sum / ((n * qx) * (n * qy) * pupil.energy());
         let mut field = vec![Complex64::default(); n_px * n_px];
         pupil.field_into(scale, w20, &mut field);
         strehl_num += wt * strehl_of_field(&field, a_sum) * peak0;

@@ -28,6 +28,10 @@ pub struct SpectralOptics {
     pub padding: f64,
     /// Reference wavelength λ₀ of the planes' W20, metres.
     pub reference_m: f64,
+    /// The image's stretch `[s_x, s_y]` from the paraxial layout (`[1, 1]`
+    /// on axis; an off-axis lens field, see
+    /// [`crate::psf::mono_psf_stretched`]).
+    pub image_stretch: [f64; 2],
 }
 
 /// The polychromatic through-focus stack of `parts` at the planes
@@ -64,6 +68,7 @@ pub fn spectral_through_focus(
         f_number,
         padding,
         reference_m,
+        image_stretch,
     } = optics;
     let planes: Vec<Result<_>> = w20_waves
         .par_iter()
@@ -72,7 +77,14 @@ pub fn spectral_through_focus(
                 .iter()
                 .map(|p| w20 * reference_m / p.wavelength_m)
                 .collect();
-            let psf = spectral_psf_defocused(parts, &each, f_number, padding, reference_m)?;
+            let psf = spectral_psf_defocused(
+                parts,
+                &each,
+                f_number,
+                padding,
+                reference_m,
+                image_stretch,
+            )?;
             let sl = mtf_of_psf(&psf).slices();
             let at = |v: &[f64]| {
                 frequencies_cyc_per_m

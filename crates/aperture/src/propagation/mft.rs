@@ -37,11 +37,18 @@ impl Mft {
     /// An MFT with `q` output samples per λN and the window centre shifted by
     /// `(shift_x, shift_y)` output samples.
     pub fn new(n: usize, m: usize, q: f64, shift_x: f64, shift_y: f64) -> Self {
+        Mft::anisotropic(n, m, [q, q], [shift_x, shift_y])
+    }
+
+    /// As [`Mft::new`] with its own samples per λN along x and along y,
+    /// `q = [q_x, q_y]`: an image laid out `q_x/q` wider along x than at a
+    /// common `q` (an off-axis lens PSF on its tilted image plane).
+    pub fn anisotropic(n: usize, m: usize, q: [f64; 2], shift: [f64; 2]) -> Self {
         Mft {
             n,
             m,
-            ax: kernel(n, m, q, shift_x),
-            ay: kernel(n, m, q, shift_y),
+            ax: kernel(n, m, q[0], shift[0]),
+            ay: kernel(n, m, q[1], shift[1]),
         }
     }
 
