@@ -95,8 +95,10 @@ def psf(design, field_deg: float | None = None, opd_samples: int | None = None, 
     image sample λ_min·N/Q, set by the shortest wavelength so that every
     wavelength is Nyquist-sampled, N the working f-number and Q = 2;
     ``.strehl``, ``.f_number``, ``.wavelength_nm`` the primary wavelength). ``field_deg=None`` is
-    the lens's first field angle. Off axis the grid is the paraxial one in
-    both axes (see docs/design-file.md).
+    the lens's first field angle. Off axis the pattern is laid out on the
+    flat image plane, stretched by the bundle's obliquity (about 1/cos θ'
+    sagittally and 1/cos³ θ' tangentially; see docs/design-file.md), on the
+    same grid.
 
     Example:
         >>> p = aperture.lens.psf("examples/cooke_triplet.toml", field_deg=14)
