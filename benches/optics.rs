@@ -241,6 +241,33 @@ fn w2_stages(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallT
     });
 }
 
+/// The matrix Fourier transform's PSF (the path of polychromatic and
+/// off-axis lens PSFs, the EDOF study's off-grid banks, CASSI and light-field
+/// blurs) beside the FFT PSF of the same pupil: a 128-sample circle with a
+/// 1-wave defocus onto 256² at Q = 2, where both give the same intensity;
+/// `mft_psf_128_stretched` lays it out 1.06 × 1.21 wider (an off-axis field).
+fn mft(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) {
+    use aperture::grid::{Grid, Plane};
+    use aperture::psf::mono_psf_stretched;
+    let n = 128;
+    let sampled = Pupil::circle().sample(n, 0.01);
+    let grid = Grid::centred(padded_size(n, 2.0), LAMBDA * FNUM / 2.0, Plane::Image);
+    for (name, stretch) in [
+        ("mft_psf_128", [1.0, 1.0]),
+        ("mft_psf_128_stretched", [1.06, 1.21]),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                black_box(
+                    mono_psf_stretched(&sampled, 1.0, 1.0, LAMBDA, FNUM, &grid, stretch).unwrap(),
+                )
+            })
+        });
+    }
+    let engine = PsfEngine::new(&sampled, 2.0, LAMBDA, FNUM).unwrap();
+    g.bench_function("fft_psf_128", |b| b.iter(|| black_box(engine.psf(1.0).unwrap())));
+}
+
 /// W4: the bare 2D complex FFT (rows, transpose, rows), both cores.
 fn w4(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) {
     for m in [512usize, 1024, 2048] {
@@ -293,6 +320,7 @@ fn optics(c: &mut Criterion) {
     w2_floor(&mut g);
     w2_stages(&mut g);
     w4(&mut g);
+    mft(&mut g);
     g.finish();
 }
 
