@@ -265,7 +265,9 @@ fn mft(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) 
         });
     }
     let engine = PsfEngine::new(&sampled, 2.0, LAMBDA, FNUM).unwrap();
-    g.bench_function("fft_psf_128", |b| b.iter(|| black_box(engine.psf(1.0).unwrap())));
+    g.bench_function("fft_psf_128", |b| {
+        b.iter(|| black_box(engine.psf(1.0).unwrap()))
+    });
 }
 
 /// W4: the bare 2D complex FFT (rows, transpose, rows), both cores.

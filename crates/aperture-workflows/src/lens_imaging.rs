@@ -371,7 +371,12 @@ pub fn lens_psf(
 /// primary wavelength for every wavelength.
 fn stretch_of(d: &LensDesign, fo: &FirstOrder, spec: &LensPupilSpec) -> WorkflowResult<[f64; 2]> {
     let field = field_of(d, spec)?;
-    Ok(image_stretch(&d.lens, fo, field, d.lens.primary_wavelength_nm)?)
+    Ok(image_stretch(
+        &d.lens,
+        fo,
+        field,
+        d.lens.primary_wavelength_nm,
+    )?)
 }
 
 /// The lens's imaging design with its full spectrum, the primary

@@ -82,8 +82,7 @@ fn cooke_psf_at_20_degrees_matches_the_debye_sum_of_its_rays() {
         let (p, dvec) = (r.ray.p, r.ray.d);
         // phase at the chief ray's point c, then separable in x and y
         let base = k0
-            * (r.ray.opl_mm
-                + ni * (dvec[0] * (chief.p[0] - p[0]) + dvec[1] * (chief.p[1] - p[1])));
+            * (r.ray.opl_mm + ni * (dvec[0] * (chief.p[0] - p[0]) + dvec[1] * (chief.p[1] - p[1])));
         let ex: Vec<Complex64> = (0..w)
             .map(|a| Complex64::from_polar(1.0, k0 * ni * dvec[0] * coord(a)))
             .collect();
@@ -111,8 +110,14 @@ fn cooke_psf_at_20_degrees_matches_the_debye_sum_of_its_rays() {
     );
     // the stretch matters here: without it σ_y would be ~1/s_y of the reference
     assert!(s[1] > 1.12, "tangential stretch {}", s[1]);
-    assert!((ox / rx - 1.0).abs() < 0.03, "sagittal width {ox} against {rx}");
-    assert!((oy / ry - 1.0).abs() < 0.03, "tangential width {oy} against {ry}");
+    assert!(
+        (ox / rx - 1.0).abs() < 0.03,
+        "sagittal width {ox} against {rx}"
+    );
+    assert!(
+        (oy / ry - 1.0).abs() < 0.03,
+        "tangential width {oy} against {ry}"
+    );
     assert!(corr > 0.99, "pattern correlation {corr}");
 }
 
@@ -121,7 +126,10 @@ fn stretch_follows_the_oblique_exit_pupil_and_is_one_on_axis() {
     let d = cooke_at(550.0);
     let lens = &d.lens;
     let fo = first_order(lens, 550.0).expect("first order");
-    assert_eq!(image_stretch(lens, &fo, 0.0, 550.0).expect("axis"), [1.0, 1.0]);
+    assert_eq!(
+        image_stretch(lens, &fo, 0.0, 550.0).expect("axis"),
+        [1.0, 1.0]
+    );
     for field in [14.0, 20.0] {
         // the chief ray's image-space angle θ'
         let tracer = Tracer::new(lens, 550.0);
@@ -132,8 +140,16 @@ fn stretch_follows_the_oblique_exit_pupil_and_is_one_on_axis() {
         let s = image_stretch(lens, &fo, field, 550.0).expect("stretch");
         // an idealised exit pupil: 1/cos θ' and 1/cos³ θ'; the triplet's
         // pupil aberrations move them by a few per cent
-        assert!((s[0] * cos_t - 1.0).abs() < 0.04, "{field}°: s_x {} cos θ' {cos_t}", s[0]);
-        assert!((s[1] * cos_t.powi(3) - 1.0).abs() < 0.06, "{field}°: s_y {} cos θ' {cos_t}", s[1]);
+        assert!(
+            (s[0] * cos_t - 1.0).abs() < 0.04,
+            "{field}°: s_x {} cos θ' {cos_t}",
+            s[0]
+        );
+        assert!(
+            (s[1] * cos_t.powi(3) - 1.0).abs() < 0.06,
+            "{field}°: s_y {} cos θ' {cos_t}",
+            s[1]
+        );
     }
 }
 
@@ -160,6 +176,9 @@ fn monochromatic_through_focus_off_axis_is_the_stretched_psf_in_focus() {
         .zip(&tf.tf.stack)
         .fold(0.0_f64, |w, (a, b)| w.max((a - b).abs()));
     let peak = psf.data.iter().cloned().fold(0.0, f64::max);
-    assert!(worst <= 1e-12 * peak, "in-focus plane differs by {worst} (peak {peak})");
+    assert!(
+        worst <= 1e-12 * peak,
+        "in-focus plane differs by {worst} (peak {peak})"
+    );
     assert!((tf.tf.strehl[0] - psf.strehl).abs() < 1e-12);
 }
