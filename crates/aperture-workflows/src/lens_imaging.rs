@@ -33,7 +33,7 @@
 //! stretched by [`aperture_lens::bundle::image_stretch`] (the traced
 //! bundle's direction-cosine slopes against the on-axis ones; about
 //! `1/cos θ'` sagittally and `1/cos³ θ'` tangentially, θ' the chief ray's
-//! image-space angle: 1.06 and 1.19 at the Cooke triplet's 20° field), by
+//! image-space angle: 1.061 and 1.206 at the Cooke triplet's 20° field), by
 //! the MFT ([`aperture::psf::mono_psf_stretched`]). On axis the stretch is
 //! exactly 1. Left out: the nonlinear part of the pupil-to-direction map
 //! (pupil distortion), and through focus the obliquity of the planes' shift
