@@ -50,7 +50,7 @@ use aperture::memory;
 use aperture::psf::{check_system_sampling, spectral_psf_defocused, SpectralPart};
 use aperture::pupil::map::SampledMap;
 use aperture::pupil::SampledPupil;
-use aperture::pupil::{PhaseTerm, Pupil};
+use aperture::pupil::{Aperture, PhaseTerm, Pupil};
 use aperture::spectral_focus::{spectral_through_focus, SpectralOptics};
 use aperture::system::{Sampling, Spectrum, System};
 use aperture_io::design::Design;
@@ -244,14 +244,35 @@ pub fn phase_map(map: &OpdMap) -> SampledMap {
     SampledMap { data }
 }
 
-/// A monochromatic system: a clear circle carrying `map`, at the lens's EFL
-/// and working f-number.
+/// The pupil of `map`: a clear circle carrying its phase, or, when rays
+/// inside the circle were lost (a clear semi-diameter clips them: vignetting),
+/// the map's own mask, so that the lost samples transmit nothing.
+fn pupil_of(map: &OpdMap) -> Pupil {
+    let n = map.n;
+    let at = |j: usize| (2.0 * j as f64 - (n as f64 - 1.0)) / n as f64;
+    let vignetted = map.mask.iter().enumerate().any(|(k, &valid)| {
+        let (x, y) = (at(k % n), at(k / n));
+        !valid && x * x + y * y <= 1.0
+    });
+    let phase = PhaseTerm::Map(phase_map(map));
+    if !vignetted {
+        return Pupil::circle().with(phase);
+    }
+    let mask = Array2::from_shape_fn((n, n), |(i, j)| f64::from(map.mask[i * n + j]));
+    Pupil {
+        aperture: Aperture::Mask(SampledMap { data: mask }),
+        phase: vec![phase],
+    }
+}
+
+/// A monochromatic system: the pupil of `map` ([`pupil_of`]), at the lens's
+/// EFL and working f-number.
 fn system_of(fo: &FirstOrder, wavelength_nm: f64, map: &OpdMap, padding: f64) -> System {
     System {
         spectrum: Spectrum::mono(wavelength_nm * 1e-9),
         focal_length_m: fo.efl_mm.abs() * 1e-3,
         f_number: fo.f_number,
-        pupil: Pupil::circle().with(PhaseTerm::Map(phase_map(map))),
+        pupil: pupil_of(map),
         sampling: Sampling {
             pupil_samples: map.n,
             padding,

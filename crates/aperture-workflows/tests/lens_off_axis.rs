@@ -43,24 +43,27 @@ fn widths(w: &[f64], m: usize, dx: f64) -> (f64, f64) {
     ((sx / total).sqrt() * dx, (sy / total).sqrt() * dx)
 }
 
-#[test]
-fn cooke_psf_at_20_degrees_matches_the_debye_sum_of_its_rays() {
-    let (lam, field) = (550.0, 20.0);
-    let d = cooke_at(lam);
+/// The lens's PSF at `field` (one wavelength) and the Debye sum of its
+/// rays on a 48² window about the chief ray's point: the RMS widths (µm) of
+/// both, `(ours_x, ours_y, reference_x, reference_y)`, and the patterns'
+/// normalised correlation.
+fn against_debye_sum(d: &LensDesign, field: f64) -> ([f64; 4], f64) {
+    let lam = d.lens.primary_wavelength_nm;
     let spec = LensPupilSpec {
         field_deg: Some(field),
         opd_samples: None,
         padding: 2.0,
     };
-    let psf = lens_psf(&d, &spec, 1.0).expect("psf").psf;
+    let psf = lens_psf(d, &spec, 1.0).expect("psf").psf;
     let (m, dx_mm) = (psf.grid.cols, psf.grid.dx * 1e3);
-    let half = 24usize; // a 48² window about the chief ray's point
+    let half = 24usize;
     let w = 2 * half;
     let ours: Vec<f64> = (0..w * w)
         .map(|k| psf.data[[m / 2 - half + k / w, m / 2 - half + k % w]])
         .collect();
 
     // the reference: one plane wave per ray of a 160² entrance-pupil grid
+    // (lost rays carry nothing)
     let lens = &d.lens;
     let fo = first_order(lens, lam).expect("first order");
     let tracer = Tracer::new(lens, lam);
@@ -95,21 +98,63 @@ fn cooke_psf_at_20_degrees_matches_the_debye_sum_of_its_rays() {
         }
     }
     let reference: Vec<f64> = field_sum.iter().map(|u| u.norm_sqr()).collect();
-
     let (ox, oy) = widths(&ours, w, dx_mm * 1e3);
     let (rx, ry) = widths(&reference, w, dx_mm * 1e3);
-    let corr = {
-        let dot: f64 = ours.iter().zip(&reference).map(|(a, b)| a * b).sum();
-        let na: f64 = ours.iter().map(|a| a * a).sum();
-        let nb: f64 = reference.iter().map(|b| b * b).sum();
-        dot / (na * nb).sqrt()
-    };
-    let s = image_stretch(lens, &fo, field, lam).expect("stretch");
+    let dot: f64 = ours.iter().zip(&reference).map(|(a, b)| a * b).sum();
+    let na: f64 = ours.iter().map(|a| a * a).sum();
+    let nb: f64 = reference.iter().map(|b| b * b).sum();
+    ([ox, oy, rx, ry], dot / (na * nb).sqrt())
+}
+
+#[test]
+fn cooke_psf_at_20_degrees_matches_the_debye_sum_of_its_rays() {
+    let (lam, field) = (550.0, 20.0);
+    let d = cooke_at(lam);
+    let ([ox, oy, rx, ry], corr) = against_debye_sum(&d, field);
+    let fo = first_order(&d.lens, lam).expect("first order");
+    let s = image_stretch(&d.lens, &fo, field, lam).expect("stretch");
     eprintln!(
         "widths µm: ours {ox:.4} × {oy:.4}, Debye sum {rx:.4} × {ry:.4}; correlation {corr:.5}; stretch {s:?}"
     );
     // the stretch matters here: without it σ_y would be ~1/s_y of the reference
     assert!(s[1] > 1.12, "tangential stretch {}", s[1]);
+    assert!(
+        (ox / rx - 1.0).abs() < 0.03,
+        "sagittal width {ox} against {rx}"
+    );
+    assert!(
+        (oy / ry - 1.0).abs() < 0.03,
+        "tangential width {oy} against {ry}"
+    );
+    assert!(corr > 0.99, "pattern correlation {corr}");
+}
+
+/// The Cooke triplet with its front clear semi-diameter cut to 7 mm: at 20°
+/// about a fifth of the entrance pupil's rays are clipped, and the PSF is
+/// that of the vignetted pupil (its lost samples transmit nothing).
+#[test]
+fn vignetted_cooke_psf_is_that_of_the_rays_that_pass() {
+    let path = format!(
+        "{}/../../examples/cooke_triplet.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).expect("example").replacen(
+        "radius_mm = 22.01359\n",
+        "radius_mm = 22.01359\nsemi_diameter_mm = 7.0\n",
+        1,
+    );
+    let mut d = aperture_io::lens::parse(&text, "cooke_vignetted").expect("lens");
+    d.lens = d.lens.monochromatic(0.0, 550.0);
+    d.weights = vec![1.0];
+    let fo = first_order(&d.lens, 550.0).expect("first order");
+    let map = aperture_lens::opd::opd_map(&d.lens, &fo, 20.0, 550.0, 128, 0.0).expect("opd");
+    let inside = map.mask.len() as f64 * std::f64::consts::FRAC_PI_4;
+    let clipped = 1.0 - map.mask.iter().filter(|m| **m).count() as f64 / inside;
+    assert!(clipped > 0.15, "clipped fraction {clipped}");
+    let ([ox, oy, rx, ry], corr) = against_debye_sum(&d, 20.0);
+    eprintln!(
+        "vignetted: ours {ox:.4} × {oy:.4}, Debye sum {rx:.4} × {ry:.4}; correlation {corr:.5}"
+    );
     assert!(
         (ox / rx - 1.0).abs() < 0.03,
         "sagittal width {ox} against {rx}"
