@@ -23,11 +23,10 @@
 //! traced rays; their nonlinear remainder (pupil distortion) is neglected.
 
 use crate::error::{LensError, Result};
-use crate::launch::Launcher;
 use crate::paraxial::FirstOrder;
 use crate::prescription::Lens;
-use crate::spot::{chief_ray_lost, count, trace_points};
-use crate::trace::Tracer;
+use crate::sampling::pixel_centre;
+use crate::spot::{count, trace_points, traced_chief};
 
 /// Samples across the pupil of the rays behind a slope fit.
 const FIT_SAMPLES: usize = 33;
@@ -56,19 +55,10 @@ pub fn bundle_slopes(
     field_deg: f64,
     wavelength_nm: f64,
 ) -> Result<BundleSlopes> {
-    let tracer = Tracer::new(lens, wavelength_nm);
-    let launcher = Launcher::for_lens(lens, fo, &tracer, field_deg)?;
-    let mut chief = launcher.ray(0.0, 0.0);
-    let st = tracer.trace(&mut chief);
-    if !st.is_valid() {
-        return Err(chief_ray_lost(st, lens, field_deg, wavelength_nm));
-    }
+    let (tracer, launcher, _) = traced_chief(lens, fo, field_deg, wavelength_nm)?;
     let n = FIT_SAMPLES;
     let pupil: Vec<[f64; 2]> = (0..n * n)
-        .map(|k| {
-            let at = |i: usize| (2.0 * i as f64 - (n as f64 - 1.0)) / n as f64;
-            [at(k % n), at(k / n)]
-        })
+        .map(|k| [pixel_centre(k % n, n), pixel_centre(k / n, n)])
         .filter(|q| q[0] * q[0] + q[1] * q[1] <= 1.0)
         .collect();
     let rays = trace_points(&tracer, &launcher, &pupil);

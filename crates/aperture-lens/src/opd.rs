@@ -25,7 +25,8 @@ use crate::error::{LensError, Result};
 use crate::launch::Launcher;
 use crate::paraxial::FirstOrder;
 use crate::prescription::Lens;
-use crate::spot::{chief_ray_lost, count, trace_points, RayCounts};
+use crate::sampling::pixel_centre;
+use crate::spot::{chief_ray_lost, count, trace_points, traced_chief, RayCounts};
 use crate::trace::{Ray, Tracer};
 
 /// An OPD map, row-major `[y][x]`, waves at its wavelength.
@@ -113,13 +114,7 @@ pub fn chief_point_mm(
     wavelength_nm: f64,
     focus_shift_mm: f64,
 ) -> Result<[f64; 3]> {
-    let tracer = Tracer::new(lens, wavelength_nm);
-    let launcher = Launcher::for_lens(lens, fo, &tracer, field_deg)?;
-    let mut chief = launcher.ray(0.0, 0.0);
-    let st = tracer.trace(&mut chief);
-    if !st.is_valid() {
-        return Err(chief_ray_lost(st, lens, field_deg, wavelength_nm));
-    }
+    let (_, _, chief) = traced_chief(lens, fo, field_deg, wavelength_nm)?;
     let (p, d) = (chief.p, chief.d);
     let t = focus_shift_mm / d[2];
     Ok([p[0] + t * d[0], p[1] + t * d[1], focus_shift_mm])
@@ -176,9 +171,7 @@ pub fn opd_map_about(
     let grid: Vec<[f64; 2]> = (0..n * n)
         .map(|k| {
             let (i, j) = (k / n, k % n);
-            let x = (2.0 * j as f64 - (n as f64 - 1.0)) / n as f64;
-            let y = (2.0 * i as f64 - (n as f64 - 1.0)) / n as f64;
-            [x, y]
+            [pixel_centre(j, n), pixel_centre(i, n)]
         })
         .collect();
     let inside: Vec<[f64; 2]> = grid

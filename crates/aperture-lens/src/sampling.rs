@@ -21,6 +21,12 @@ impl Sampling {
     }
 }
 
+/// Coordinate of sample `j` of `n` on the pixel-centred grid of the OPD maps
+/// and the core's pupil maps, `x_j = (2j − (n−1))/n`.
+pub fn pixel_centre(j: usize, n: usize) -> f64 {
+    (2.0 * j as f64 - (n as f64 - 1.0)) / n as f64
+}
+
 fn uniform(n: usize) -> Vec<[f64; 2]> {
     if n < 2 {
         return vec![[0.0, 0.0]];

@@ -104,6 +104,27 @@ pub fn trace_points_into(
         .for_each(|(o, p)| trace_chunk(path, tracer, launcher, p, o));
 }
 
+/// The tracer and launcher of one field and wavelength, with its chief ray
+/// traced to the image plane.
+///
+/// # Errors
+/// The launcher's errors; [`LensError::ChiefRayLost`] when the chief ray is lost.
+pub(crate) fn traced_chief(
+    lens: &Lens,
+    fo: &FirstOrder,
+    field_deg: f64,
+    wavelength_nm: f64,
+) -> Result<(Tracer, Launcher, Ray)> {
+    let tracer = Tracer::new(lens, wavelength_nm);
+    let launcher = Launcher::for_lens(lens, fo, &tracer, field_deg)?;
+    let mut chief = launcher.ray(0.0, 0.0);
+    let st = tracer.trace(&mut chief);
+    if !st.is_valid() {
+        return Err(chief_ray_lost(st, lens, field_deg, wavelength_nm));
+    }
+    Ok((tracer, launcher, chief))
+}
+
 /// [`LensError::ChiefRayLost`] for a chief ray that ended with `st`.
 pub(crate) fn chief_ray_lost(
     st: RayStatus,

@@ -58,6 +58,7 @@ use aperture_io::lens::LensDesign;
 use aperture_lens::bundle::image_stretch;
 use aperture_lens::opd::{chief_point_mm, opd_map, opd_map_about, OpdMap, Reference};
 use aperture_lens::paraxial::{first_order, FirstOrder};
+use aperture_lens::sampling::pixel_centre;
 use ndarray::Array2;
 
 /// Default samples across the OPD map and the FFT pupil, and where the
@@ -249,9 +250,8 @@ pub fn phase_map(map: &OpdMap) -> SampledMap {
 /// the map's own mask, so that the lost samples transmit nothing.
 fn pupil_of(map: &OpdMap) -> Pupil {
     let n = map.n;
-    let at = |j: usize| (2.0 * j as f64 - (n as f64 - 1.0)) / n as f64;
     let vignetted = map.mask.iter().enumerate().any(|(k, &valid)| {
-        let (x, y) = (at(k % n), at(k / n));
+        let (x, y) = (pixel_centre(k % n, n), pixel_centre(k / n, n));
         !valid && x * x + y * y <= 1.0
     });
     let phase = PhaseTerm::Map(phase_map(map));
@@ -525,10 +525,10 @@ pub fn lens_focus_stack(
     if !monochromatic && d.lens.wavelengths_nm.len() > 1 {
         return lens_through_focus(d, spec, w20_waves, max_memory_gb);
     }
-    let l0 = d.lens.primary_wavelength_nm;
-    if stretch_of(d, &first_order(&d.lens, l0)?, spec)? != [1.0, 1.0] {
+    if field_of(d, spec)? != 0.0 {
         // off axis the core's FFT cannot stretch the image: the primary
         // wavelength alone through the MFT path
+        let l0 = d.lens.primary_wavelength_nm;
         let mut mono = d.clone();
         mono.lens.wavelengths_nm = vec![l0];
         mono.weights = vec![1.0];

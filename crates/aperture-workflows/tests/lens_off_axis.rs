@@ -106,6 +106,19 @@ fn against_debye_sum(d: &LensDesign, field: f64) -> ([f64; 4], f64) {
     ([ox, oy, rx, ry], dot / (na * nb).sqrt())
 }
 
+/// Widths within 3 % of the Debye sum's along both axes, correlation > 0.99.
+fn assert_matches([ox, oy, rx, ry]: [f64; 4], corr: f64) {
+    assert!(
+        (ox / rx - 1.0).abs() < 0.03,
+        "sagittal width {ox} against {rx}"
+    );
+    assert!(
+        (oy / ry - 1.0).abs() < 0.03,
+        "tangential width {oy} against {ry}"
+    );
+    assert!(corr > 0.99, "pattern correlation {corr}");
+}
+
 #[test]
 fn cooke_psf_at_20_degrees_matches_the_debye_sum_of_its_rays() {
     let (lam, field) = (550.0, 20.0);
@@ -118,15 +131,7 @@ fn cooke_psf_at_20_degrees_matches_the_debye_sum_of_its_rays() {
     );
     // the stretch matters here: without it σ_y would be ~1/s_y of the reference
     assert!(s[1] > 1.12, "tangential stretch {}", s[1]);
-    assert!(
-        (ox / rx - 1.0).abs() < 0.03,
-        "sagittal width {ox} against {rx}"
-    );
-    assert!(
-        (oy / ry - 1.0).abs() < 0.03,
-        "tangential width {oy} against {ry}"
-    );
-    assert!(corr > 0.99, "pattern correlation {corr}");
+    assert_matches([ox, oy, rx, ry], corr);
 }
 
 /// The Cooke triplet with its front clear semi-diameter cut to 7 mm: at 20°
@@ -155,15 +160,7 @@ fn vignetted_cooke_psf_is_that_of_the_rays_that_pass() {
     eprintln!(
         "vignetted: ours {ox:.4} × {oy:.4}, Debye sum {rx:.4} × {ry:.4}; correlation {corr:.5}"
     );
-    assert!(
-        (ox / rx - 1.0).abs() < 0.03,
-        "sagittal width {ox} against {rx}"
-    );
-    assert!(
-        (oy / ry - 1.0).abs() < 0.03,
-        "tangential width {oy} against {ry}"
-    );
-    assert!(corr > 0.99, "pattern correlation {corr}");
+    assert_matches([ox, oy, rx, ry], corr);
 }
 
 #[test]
