@@ -25,24 +25,26 @@ use crate::pupil::SampledPupil;
 use crate::system::System;
 use ndarray::Array2;
 use num_complex::Complex64;
-use std::cell::RefCell;
 
-/// A plan's shape: pupil samples `n`, grid `m`, FFT precision.
-type PlanShape = (usize, usize, Precision);
+/// Largest workspace [`PsfEngine::psf`] keeps for a later call.
+const SPARE_WORK_MAX_BYTES: usize = 256 << 20;
 
-/// Largest workspace [`PsfEngine::psf`] keeps for the thread's next call.
-const SPARE_WORK_MAX_BYTES: usize = 64 << 20;
+/// Most bytes of workspaces kept between calls, all shapes together.
+const SPARE_WORK_POOL_BYTES: usize = 256 << 20;
 
-thread_local! {
-    /// The last workspace of [`PsfEngine::psf`] on this thread, with its plan's
-    /// `(n, m, precision)`: a repeated PSF of the same shape (a design loop,
-    /// a Python session) reuses it instead of allocating and zeroing its
-    /// buffers again (half the time of a 512-sample PSF). Every path of
-    /// [`PsfEngine::psf_into`] writes what it reads, as through focus's
-    /// reuse of one workspace over many planes already relies on.
-    static SPARE_WORK: RefCell<Option<(PlanShape, FocusWork)>> =
-        const { RefCell::new(None) };
-}
+/// Workspaces of [`PsfEngine::psf`] and [`PsfEngine::with_psf`] returned by
+/// earlier calls, with their precision and bytes, oldest first. A later PSF
+/// reuses one instead of allocating and zeroing its buffers again (half the
+/// time of a 512-sample PSF; a fifth of the EDOF study's, whose banks each
+/// have their own pupil sampling): a workspace serves any plan of its
+/// precision, because every path of [`PsfEngine::psf_into`] grows the
+/// buffers it needs, uses exactly the slices of its shape and writes what it
+/// reads (as through focus's reuse of one workspace over many planes already
+/// relies on). Shared by the threads, because a PSF's own transforms run on
+/// rayon and a thread waiting for them may start another PSF, which then
+/// needs a second workspace.
+static SPARE_WORK: std::sync::Mutex<Vec<(Precision, usize, FocusWork)>> =
+    std::sync::Mutex::new(Vec::new());
 
 /// A sampled incoherent PSF.
 #[derive(Debug, Clone)]
@@ -325,18 +327,8 @@ impl<'a> PsfEngine<'a> {
     /// As [`PsfEngine::psf_into`].
     pub fn psf(&self, w20: f64) -> Result<Psf> {
         let m = self.plan.m();
-        let key = (self.plan.n(), m, self.plan.precision());
-        let mut work = SPARE_WORK
-            .with(|s| s.borrow_mut().take())
-            .filter(|(k, _)| *k == key)
-            .map(|(_, w)| w)
-            .unwrap_or_else(|| self.plan.workspace());
         let mut out = vec![0.0; m * m];
-        let result = self.psf_into(1.0, w20, &mut work, &mut out, true);
-        if self.plan.workspace_bytes() <= SPARE_WORK_MAX_BYTES {
-            SPARE_WORK.with(|s| *s.borrow_mut() = Some((key, work)));
-        }
-        let (strehl, eig) = result?;
+        let (strehl, eig) = self.with_work(|work| self.psf_into(1.0, w20, work, &mut out, true))?;
         let data = Array2::from_shape_vec((m, m), out).unwrap_or_else(|_| Array2::zeros((m, m)));
         Ok(Psf {
             data,
@@ -347,6 +339,59 @@ impl<'a> PsfEngine<'a> {
             f_number: self.f_number,
             warnings: sampling_warnings(self.padding, eig),
         })
+    }
+
+    /// `reduce` applied to the data of [`PsfEngine::psf`] (the same unit-sum
+    /// intensity, bit for bit, `M×M` row-major, centre at `[M/2, M/2]`),
+    /// computed in this thread's reused buffers, with the Strehl ratio. For
+    /// callers that reduce each PSF at once (fold it into a scene's period,
+    /// sample it) and would otherwise fault in a fresh `M²` array per PSF.
+    ///
+    /// # Errors
+    /// As [`PsfEngine::psf_into`].
+    pub fn with_psf<R>(&self, w20: f64, reduce: impl FnOnce(&[f64]) -> R) -> Result<(R, f64)> {
+        let m = self.plan.m();
+        self.with_work(|work| {
+            let mut out = std::mem::take(&mut work.image);
+            out.resize(m * m, 0.0);
+            let result = self.psf_into(1.0, w20, work, &mut out, true);
+            let reduced = result.map(|(strehl, _)| (reduce(&out), strehl));
+            work.image = out;
+            reduced
+        })
+    }
+
+    /// Runs `f` with the largest spare workspace of the plan's precision
+    /// ([`SPARE_WORK`]; a new one if there is none), returned to the pool
+    /// afterwards when not too large.
+    fn with_work<R>(&self, f: impl FnOnce(&mut FocusWork) -> R) -> R {
+        let precision = self.plan.precision();
+        let spare = {
+            let mut pool = SPARE_WORK.lock().unwrap_or_else(|e| e.into_inner());
+            let largest = (0..pool.len())
+                .filter(|&i| pool[i].0 == precision)
+                .max_by_key(|&i| pool[i].1);
+            largest.map(|i| pool.remove(i).2)
+        };
+        let mut work = spare.unwrap_or_else(|| self.plan.workspace());
+        let r = f(&mut work);
+        let bytes = work.bytes();
+        if bytes <= SPARE_WORK_MAX_BYTES {
+            let evicted = {
+                let mut pool = SPARE_WORK.lock().unwrap_or_else(|e| e.into_inner());
+                pool.push((precision, bytes, work));
+                let mut total: usize = pool.iter().map(|e| e.1).sum();
+                let mut evicted = Vec::new();
+                while total > SPARE_WORK_POOL_BYTES {
+                    let e = pool.remove(0);
+                    total -= e.1;
+                    evicted.push(e);
+                }
+                evicted
+            };
+            drop(evicted);
+        }
+        r
     }
 }
 

@@ -92,3 +92,54 @@ fn fused_planes_equal_the_unfused_reference_to_the_bit() {
         }
     }
 }
+
+/// A workspace serves plans of any shape of its precision (the PSF pool of
+/// `PsfEngine::psf` and `with_psf` hands one plan's workspace to the next):
+/// one workspace carried from a large plan to smaller and larger ones gives
+/// every plane's PSF, MTF and Strehl of a fresh workspace, to the bit; so do
+/// the pooled `psf` and `with_psf`.
+#[test]
+fn one_workspace_serves_plans_of_every_shape() {
+    let cubic = Pupil {
+        aperture: Aperture::Square,
+        phase: vec![PhaseTerm::Cubic {
+            alpha_waves: 1.5,
+            beta_waves: 0.5,
+        }],
+    };
+    // large, then smaller (stale data beyond the used slices), then larger
+    // again (the buffers grow), odd and even, with and without phase
+    let shapes = [
+        (Pupil::circle(), 64, 3.0),
+        (cubic.clone(), 40, 2.0),
+        (Pupil::circle(), 33, 2.0),
+        (cubic, 56, 2.5),
+    ];
+    for precision in [Precision::F64, Precision::F32] {
+        for parallel in [false, true] {
+            let mut carried = None;
+            for (pupil, n, q) in &shapes {
+                let sampled = pupil.sample(*n, 0.01);
+                let engine = PsfEngine::new_in(&sampled, *q, 550e-9, 8.0, precision).unwrap();
+                let m = engine.plan().m();
+                let work = carried.get_or_insert_with(|| engine.plan().workspace());
+                let (mut psf, mut mtf) = (vec![0.0; m * m], vec![0.0; m * m]);
+                for w20 in [0.0, 0.7, -1.9] {
+                    let at = format!("n={n} m={m} {precision} par={parallel} w20={w20}");
+                    let (strehl, _) =
+                        plane_psf_mtf(&engine, w20, work, &mut psf, &mut mtf, parallel).unwrap();
+                    let (psf0, mtf0, strehl0) = reference(&engine, &sampled, w20, parallel);
+                    assert!(psf == psf0, "PSF differs, {at}");
+                    assert!(mtf == mtf0, "MTF differs, {at}");
+                    assert_eq!(strehl.to_bits(), strehl0.to_bits(), "Strehl, {at}");
+                    let pooled = engine.psf(w20).unwrap();
+                    assert!(pooled.data.as_slice().unwrap() == psf0, "pooled psf, {at}");
+                    assert_eq!(pooled.strehl.to_bits(), strehl0.to_bits(), "{at}");
+                    let (copy, s) = engine.with_psf(w20, |p| p.to_vec()).unwrap();
+                    assert!(copy == psf0, "with_psf, {at}");
+                    assert_eq!(s.to_bits(), strehl0.to_bits(), "{at}");
+                }
+            }
+        }
+    }
+}

@@ -166,7 +166,7 @@ fn geometric_f_number(frame: &Frame) -> WorkflowResult<(f64, f64)> {
 /// Study context for the builders.
 struct Ctx<'a> {
     frame: &'a Frame,
-    tick: &'a dyn Fn(),
+    tick: &'a (dyn Fn() + Sync),
 }
 
 fn stopped(cx: &Ctx) -> WorkflowResult<Candidate> {
@@ -291,7 +291,7 @@ fn with_wavefront(frame: &Frame, mut c: Candidate) -> WorkflowResult<Candidate> 
 pub(super) fn build(
     frame: &Frame,
     spec: &EdofSpec,
-    tick: &dyn Fn(),
+    tick: &(dyn Fn() + Sync),
     rows: &mut Vec<SearchRow>,
 ) -> WorkflowResult<(Vec<Candidate>, Option<f64>)> {
     let n0 = frame.camera.lens.f_number;

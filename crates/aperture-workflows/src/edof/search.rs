@@ -4,11 +4,12 @@
 use super::frame::Frame;
 use super::kinds::CandidateKind;
 use crate::{WorkflowError, WorkflowResult};
-use aperture::edof::search::{evaluation_count, grid_then_golden, uniform_grid, SearchEdge};
+use aperture::edof::search::{evaluation_count, golden_after_grid, uniform_grid, SearchEdge};
 use aperture::edof::study::{fft_exact_f_number, PsfBank};
 use aperture::pupil::Pupil;
 use aperture::Error;
 use aperture_io::edof::EdofSettings;
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// Largest pupil sampling the study raises to when a strong mask needs it.
@@ -153,7 +154,7 @@ pub(super) struct Searched {
 
 /// What a search scores: a bank for a parameter value (`None`: not a
 /// valid candidate).
-pub(super) type MakeBank<'a> = dyn Fn(f64) -> WorkflowResult<Option<(PsfBank, usize)>> + 'a;
+pub(super) type MakeBank<'a> = dyn Fn(f64) -> WorkflowResult<Option<(PsfBank, usize)>> + Sync + 'a;
 
 /// Grid search over `values`, then a golden-section refinement inside the
 /// best grid cell; every candidate scored is appended to `rows`.
@@ -163,24 +164,36 @@ pub(super) fn search(
     parameter: &'static str,
     values: &[f64],
     make: &MakeBank<'_>,
-    tick: &dyn Fn(),
+    tick: &(dyn Fn() + Sync),
     rows: &mut Vec<SearchRow>,
 ) -> WorkflowResult<Searched> {
-    let eval = |v: f64| -> WorkflowResult<Option<(f64, (PsfBank, usize))>> {
+    let score = |v: f64| -> WorkflowResult<Option<(f64, (PsfBank, usize))>> {
         let out = match make(v)? {
             Some((b, n)) => Some((worst_psnr(frame, &b)?, (b, n))),
             None => None,
         };
-        rows.push(SearchRow {
-            kind,
-            parameter,
-            value: v,
-            worst_psnr_db: out.as_ref().map_or(f64::NAN, |o| o.0),
-        });
         tick();
         Ok(out)
     };
-    let best = grid_then_golden(values, GOLDEN_STEPS, eval)?.ok_or_else(|| {
+    let row = |v: f64, out: &Option<(f64, (PsfBank, usize))>| SearchRow {
+        kind,
+        parameter,
+        value: v,
+        worst_psnr_db: out.as_ref().map_or(f64::NAN, |o| o.0),
+    };
+    // the grid's candidates are independent: scored in parallel, their rows
+    // written in grid order; the refinement is sequential
+    let grid = values
+        .par_iter()
+        .map(|&v| score(v))
+        .collect::<WorkflowResult<Vec<_>>>()?;
+    rows.extend(values.iter().zip(&grid).map(|(&v, out)| row(v, out)));
+    let eval = |v: f64| -> WorkflowResult<_> {
+        let out = score(v)?;
+        rows.push(row(v, &out));
+        Ok(out)
+    };
+    let best = golden_after_grid(values, GOLDEN_STEPS, grid, eval)?.ok_or_else(|| {
         WorkflowError::invalid(
             "edof.designs",
             kind,
@@ -202,8 +215,8 @@ pub(super) fn search_pupils(
     kind: CandidateKind,
     parameter: &'static str,
     values: &[f64],
-    make: &dyn Fn(f64) -> WorkflowResult<Option<Pupil>>,
-    tick: &dyn Fn(),
+    make: &(dyn Fn(f64) -> WorkflowResult<Option<Pupil>> + Sync),
+    tick: &(dyn Fn() + Sync),
     rows: &mut Vec<SearchRow>,
 ) -> WorkflowResult<Searched> {
     let n0 = frame.camera.lens.f_number;

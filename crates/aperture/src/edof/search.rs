@@ -92,11 +92,31 @@ pub fn grid_then_golden<T: Clone, E>(
     golden_steps: usize,
     mut eval: impl FnMut(f64) -> std::result::Result<Option<(f64, T)>, E>,
 ) -> std::result::Result<Option<SearchBest<T>>, E> {
+    let grid = values
+        .iter()
+        .map(|&v| eval(v))
+        .collect::<std::result::Result<Vec<_>, E>>()?;
+    golden_after_grid(values, golden_steps, grid, eval)
+}
+
+/// [`grid_then_golden`] with the grid already scored (`grid_scores[k]` is
+/// `eval(values[k])`, e.g. scored in parallel): the same best, payload,
+/// grid and edge (a value without an entry counts as invalid). `eval`
+/// scores the refinement points only.
+///
+/// # Errors
+/// The first error of `eval`.
+pub fn golden_after_grid<T: Clone, E>(
+    values: &[f64],
+    golden_steps: usize,
+    grid_scores: Vec<Option<(f64, T)>>,
+    mut eval: impl FnMut(f64) -> std::result::Result<Option<(f64, T)>, E>,
+) -> std::result::Result<Option<SearchBest<T>>, E> {
     let mut best: Option<(f64, f64, T)> = None;
     let mut best_k = 0;
     let mut grid = Vec::new();
-    for (k, &v) in values.iter().enumerate() {
-        if let Some((w, t)) = eval(v)? {
+    for (k, (&v, r)) in values.iter().zip(grid_scores).enumerate() {
+        if let Some((w, t)) = r {
             if values.len() > 1 {
                 grid.push((v, t.clone()));
             }

@@ -67,6 +67,32 @@ pub struct FocusWork {
     pub field: Vec<Complex64>,
     pub(crate) b64: Buffers<f64>,
     pub(crate) b32: Buffers<f32>,
+    /// An `M×M` image for callers that reduce a PSF at once
+    /// ([`crate::psf::PsfEngine::with_psf`]; grown on first use).
+    pub(crate) image: Vec<f64>,
+}
+
+impl FocusWork {
+    /// Bytes its buffers hold (they only grow, see [`FocusPlan::workspace`]).
+    pub fn bytes(&self) -> usize {
+        fn of<T>(v: &[T]) -> usize {
+            std::mem::size_of_val(v)
+        }
+        let b64 = &self.b64;
+        let b32 = &self.b32;
+        of(&self.field)
+            + of(&self.image)
+            + [&b64.rows_c, &b64.spec, &b64.tile, &b64.scratch]
+                .iter()
+                .map(|v| of(v))
+                .sum::<usize>()
+            + [&b32.rows_c, &b32.spec, &b32.tile, &b32.scratch]
+                .iter()
+                .map(|v| of(v))
+                .sum::<usize>()
+            + of(&b64.field_tile)
+            + of(&b32.field_tile)
+    }
 }
 
 impl std::fmt::Debug for FocusPlan {
@@ -140,22 +166,20 @@ impl FocusPlan {
         ((n * m).max(m * (m / 2 + 1)), m * m)
     }
 
-    /// Fresh scratch buffers (in the plan's precision).
+    /// Fresh scratch buffers (in the plan's precision): the `n×n` field; the
+    /// transform buffers are grown by each path to what it uses, on first
+    /// use (a PSF alone needs the `n×M` pupil columns, not the `M×M`
+    /// spectrum of the MTF).
     pub fn workspace(&self) -> FocusWork {
-        let (rows, spec) = self.buffer_lens();
-        let mut w = FocusWork {
+        FocusWork {
             field: vec![Complex64::default(); self.n * self.n],
             b64: Buffers::default(),
             b32: Buffers::default(),
-        };
-        match self.fft {
-            Transform::F64(_) => w.b64.ensure(rows, spec),
-            Transform::F32(_) => w.b32.ensure(rows, spec),
+            image: Vec::new(),
         }
-        w
     }
 
-    /// Bytes of one [`FocusWork`].
+    /// Bytes of one [`FocusWork`] once every path has grown it.
     pub fn workspace_bytes(&self) -> usize {
         let (rows, spec) = self.buffer_lens();
         let complex = match self.fft {

@@ -88,7 +88,9 @@ impl FocusPlan {
         assert!(field.e.len() == n && field.base.len() == n * n);
         assert!(psf.len() >= m * m && mtf.as_ref().is_none_or(|t| t.len() >= m * m));
         let fused_mtf = if parallel { None } else { mtf.as_deref_mut() };
-        let (rows, spec) = self.buffer_lens();
+        // the pupil columns, and the packed spectra only for a fused MTF
+        let rows = n * m;
+        let spec = if fused_mtf.is_some() { (m / 2) * m } else { 0 };
         let sum = match &self.fft {
             Transform::F64(f) => {
                 work.b64.ensure(rows, spec);

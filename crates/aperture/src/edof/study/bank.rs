@@ -74,6 +74,46 @@ pub struct ScoredDistance {
     pub restored: Array2<f64>,
 }
 
+/// A bank prepared for one scene, prior and noise model
+/// ([`PsfBank::scorer`]): the restored PSNR of any of its distances.
+pub struct BankScorer<'a> {
+    bank: &'a PsfBank,
+    scene: &'a Array2<f64>,
+    noise: NoiseModel,
+    part: Arc<ScenePart>,
+    wiener: PreparedWiener,
+}
+
+impl BankScorer<'_> {
+    /// Number of distances of the bank.
+    pub fn len(&self) -> usize {
+        self.bank.entries.len()
+    }
+
+    /// Whether the bank has no distance (never, once built).
+    pub fn is_empty(&self) -> bool {
+        self.bank.entries.is_empty()
+    }
+
+    /// The restored PSNR (dB) at list position `k`: element `k` of
+    /// [`PsfBank::psnr_at`].
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for `k` beyond the bank's distances; the
+    /// errors of the noise model and the filter.
+    pub fn psnr(&self, k: usize) -> Result<f64> {
+        let blurred = self.part.blurred.get(k).ok_or_else(|| {
+            Error::invalid(
+                "distance index",
+                k,
+                format!("the bank has {} distances", self.len()),
+            )
+        })?;
+        let (_, restored) = self.bank.frame(k, blurred, &self.wiener, &self.noise)?;
+        psnr(&restored, self.scene, 1.0)
+    }
+}
+
 /// One depth layer's score in [`PsfBank::score_depth_map`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LayerScore {
@@ -211,16 +251,35 @@ impl PsfBank {
         noise: &NoiseModel,
         prior: StudyPrior,
     ) -> Result<Vec<f64>> {
+        let scorer = self.scorer(scene, noise, prior)?;
+        (0..self.entries.len())
+            .into_par_iter()
+            .map(|k| scorer.psnr(k))
+            .collect()
+    }
+
+    /// The bank prepared to score `scene` under `noise` one distance at a
+    /// time ([`BankScorer::psnr`]): the same frames and PSNRs as
+    /// [`PsfBank::psnr_at`], bit for bit, for searches that stop scoring a
+    /// design as soon as one distance rules it out.
+    ///
+    /// # Errors
+    /// As [`PsfBank::score_images`].
+    pub fn scorer<'a>(
+        &'a self,
+        scene: &'a Array2<f64>,
+        noise: &NoiseModel,
+        prior: StudyPrior,
+    ) -> Result<BankScorer<'a>> {
         self.check_scored(scene, noise)?;
         let (part, wiener) = self.prepared(scene, noise, prior)?;
-        part.blurred
-            .par_iter()
-            .enumerate()
-            .map(|(k, blurred)| {
-                let (_, restored) = self.frame(k, blurred, &wiener, noise)?;
-                psnr(&restored, scene, 1.0)
-            })
-            .collect()
+        Ok(BankScorer {
+            bank: self,
+            scene,
+            noise: *noise,
+            part,
+            wiener,
+        })
     }
 
     /// The worst-case PSNR of [`PsfBank::psnr_at`]: the minimum, folded
@@ -312,7 +371,7 @@ impl PsfBank {
         let light = self.light;
         let blurred = self
             .entries
-            .iter()
+            .par_iter()
             .map(|(_, _, psf)| {
                 let blurred = convolve_periodic_in(scene, psf, self.precision)?;
                 Ok(blurred.mapv(|v| (v * light).max(0.0)))

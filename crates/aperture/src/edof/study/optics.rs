@@ -8,7 +8,7 @@ use crate::error::{require_positive, Error, Result};
 use crate::grid::{Grid, Plane};
 use crate::psf::mono_psf_on_grid;
 use crate::pupil::{Pupil, SampledPupil};
-use ndarray::Array2;
+use ndarray::{Array2, ArrayView2};
 
 /// A design evaluated on the camera's sample grid.
 pub(super) struct Design<'a> {
@@ -115,23 +115,32 @@ impl<'a> Design<'a> {
         dim: (usize, usize),
     ) -> Result<Array2<f64>> {
         let s = self.oversample;
-        let optical = match engine {
-            Some(engine) => engine.psf(self.w20(z))?.data,
+        let fine_dim = (s * dim.0, s * dim.1);
+        let centre = (s * (dim.0 / 2), s * (dim.1 / 2));
+        let mut folded = match engine {
+            Some(engine) => {
+                let m = engine.plan().m();
+                engine
+                    .with_psf(self.w20(z), |psf| {
+                        ArrayView2::from_shape((m, m), psf).map(|p| fold(p, fine_dim, centre))
+                    })?
+                    .0
+                    .map_err(|_| Error::invalid("psf", m, "the FFT PSF is not M×M"))?
+            }
             None => {
                 let grid =
                     Grid::centred(self.window, self.camera.sample_m() / s as f64, Plane::Image);
-                mono_psf_on_grid(
+                let optical = mono_psf_on_grid(
                     &self.pupil,
                     1.0,
                     self.w20(z),
                     self.camera.lens.wavelength_m,
                     self.f_number,
                     &grid,
-                )?
+                )?;
+                fold(optical.view(), fine_dim, centre)
             }
         };
-        let fine_dim = (s * dim.0, s * dim.1);
-        let mut folded = fold(&optical, fine_dim, (s * (dim.0 / 2), s * (dim.1 / 2)));
         if let DetectorPixel::Box { fill_factor } = self.camera.pixel {
             folded = crate::edof::pixel::integrate_box(&folded, s, fill_factor);
         }
@@ -177,7 +186,11 @@ pub(super) fn fft_friendly_sampling(camera: &StudyCamera, q: f64, s_min: usize) 
 
 /// Wraps `psf` (centre at `m/2`) into a `dim` period with its centre at
 /// `centre`.
-pub(super) fn fold(psf: &Array2<f64>, dim: (usize, usize), centre: (usize, usize)) -> Array2<f64> {
+pub(super) fn fold(
+    psf: ArrayView2<f64>,
+    dim: (usize, usize),
+    centre: (usize, usize),
+) -> Array2<f64> {
     let (r, c) = dim;
     let (pr, pc) = psf.dim();
     let wrap = |k: usize, from: usize, to: usize, n: usize| {
