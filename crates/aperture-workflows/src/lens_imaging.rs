@@ -44,6 +44,7 @@
 //! off axis.
 
 use crate::psf::{psf_result, PsfResult};
+use crate::table::sig;
 use crate::through_focus::{result_of, ThroughFocusResult, ThroughFocusSpec};
 use crate::{WorkflowError, WorkflowResult};
 use aperture::memory;
@@ -377,15 +378,18 @@ pub fn lens_psf(
     memory::check("the PSF", memory::psf_bytes(&design.system), max_memory_gb)?;
     let parts = spectral_parts(d, &pupils);
     let zero = vec![0.0; parts.len()];
+    let stretch = stretch_of(d, &fo, spec)?;
     let psf = spectral_psf_defocused(
         &parts,
         &zero,
         fo.f_number,
         spec.padding,
         d.lens.primary_wavelength_nm * 1e-9,
-        stretch_of(d, &fo, spec)?,
+        stretch,
     )?;
-    Ok(psf_result(&design, psf))
+    let mut r = psf_result(&design, psf);
+    r.summary.image_stretch = Some(stretch.map(sig));
+    Ok(r)
 }
 
 /// The off-axis stretch of the field's image (see the module docs), at the
@@ -495,14 +499,17 @@ pub fn lens_through_focus(
         max_memory_gb,
     )?;
     let parts = spectral_parts(d, &pupils);
+    let stretch = stretch_of(d, &fo, spec)?;
     let optics = SpectralOptics {
         f_number: fo.f_number,
         padding: spec.padding,
         reference_m: d.lens.primary_wavelength_nm * 1e-9,
-        image_stretch: stretch_of(d, &fo, spec)?,
+        image_stretch: stretch,
     };
     let tf = spectral_through_focus(&parts, optics, w20_waves, &design.mtf_frequencies_cyc_per_m)?;
-    Ok(result_of(&design, tf))
+    let mut r = result_of(&design, tf);
+    r.summary.image_stretch = Some(stretch.map(sig));
+    Ok(r)
 }
 
 /// The through focus of a lens design as `aperture through-focus` and
@@ -535,9 +542,12 @@ pub fn lens_focus_stack(
         return lens_through_focus(&mono, spec, w20_waves, max_memory_gb);
     }
     let max_w20 = w20_waves.iter().fold(0.0_f64, |m, w| m.max(w.abs()));
-    crate::through_focus::through_focus(&ThroughFocusSpec {
+    let mut r = crate::through_focus::through_focus(&ThroughFocusSpec {
         design: imaging_design_for_defocus(d, spec, max_w20)?,
         w20_waves: w20_waves.to_vec(),
         max_memory_gb,
-    })
+    })?;
+    // on axis the image is not stretched
+    r.summary.image_stretch = Some([1.0, 1.0]);
+    Ok(r)
 }

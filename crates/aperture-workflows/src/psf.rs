@@ -61,6 +61,12 @@ pub struct PsfSummary {
     pub ensquared_energy_pixel: Option<f64>,
     /// The MTF at the design's frequencies.
     pub mtf_at: Vec<MtfAt>,
+    /// The off-axis stretch `[s_x, s_y]` (sagittal, tangential) of a traced
+    /// lens's PSF: the image laid out on the flat image plane, `[1, 1]` on
+    /// axis ([`aperture_lens::bundle::image_stretch`]). Absent for pupil
+    /// designs, which are paraxial.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub image_stretch: Option<[f64; 2]>,
     /// Non-fatal sampling problems.
     pub warnings: Vec<String>,
 }
@@ -201,6 +207,7 @@ pub fn psf_result(design: &Design, psf: Psf) -> PsfResult {
             .detector
             .map(|d| sig(psf.ensquared_energy(0.5 * d.pixel_pitch_m))),
         mtf_at,
+        image_stretch: None,
         warnings: psf.warnings.clone(),
     };
     let mtf_rows = (0..sl.freq_cyc_per_m.len())

@@ -85,6 +85,10 @@ pub struct ThroughFocusSummary {
     pub mtf_frequencies_cyc_per_mm: Vec<f64>,
     /// Image shift per wave of W20, 8N²λ, µm.
     pub dz_per_w20_um: f64,
+    /// The off-axis stretch `[s_x, s_y]` of a traced lens's planes, as in
+    /// [`crate::psf::PsfSummary::image_stretch`]; absent for pupil designs.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub image_stretch: Option<[f64; 2]>,
     /// Non-fatal problems.
     pub warnings: Vec<String>,
 }
@@ -205,6 +209,7 @@ pub fn result_of(design: &Design, tf: ThroughFocus) -> ThroughFocusResult {
             .map(|f| sig(f * 1e-3))
             .collect(),
         dz_per_w20_um: sig(lambda * n2 * 1e6),
+        image_stretch: None,
         warnings: tf.warnings.clone(),
     };
     ThroughFocusResult { tf, summary, rows }

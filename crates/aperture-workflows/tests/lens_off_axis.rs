@@ -203,7 +203,19 @@ fn monochromatic_through_focus_off_axis_is_the_stretched_psf_in_focus() {
         opd_samples: None,
         padding: 2.0,
     };
-    let psf = lens_psf(&d, &spec, 1.0).expect("psf").psf;
+    let result = lens_psf(&d, &spec, 1.0).expect("psf");
+    let psf = result.psf;
+    // summary.json states the stretch applied: the bundle fit's
+    let fo = first_order(&d.lens, 550.0).expect("first order");
+    let fit = image_stretch(&d.lens, &fo, 20.0, 550.0).expect("stretch");
+    let stated = result
+        .summary
+        .image_stretch
+        .expect("a lens PSF states its stretch");
+    for (a, b) in stated.iter().zip(&fit) {
+        assert!((a - b).abs() <= 1e-9 * b, "stated {stated:?}, fit {fit:?}");
+    }
+    assert!(stated[1] > 1.12, "{stated:?}");
     let mut full = aperture_io::lens::load(std::path::Path::new(&format!(
         "{}/../../examples/cooke_triplet.toml",
         env!("CARGO_MANIFEST_DIR")
@@ -223,4 +235,14 @@ fn monochromatic_through_focus_off_axis_is_the_stretched_psf_in_focus() {
         "in-focus plane differs by {worst} (peak {peak})"
     );
     assert!((tf.tf.strehl[0] - psf.strehl).abs() < 1e-12);
+    assert_eq!(tf.summary.image_stretch, Some(stated));
+    // on axis the FFT path states no stretch: [1, 1]
+    let axis = LensPupilSpec {
+        field_deg: Some(0.0),
+        ..spec
+    };
+    let tf0 = lens_focus_stack(&full, &axis, &[0.0], true, 1.0).expect("on axis");
+    assert_eq!(tf0.summary.image_stretch, Some([1.0, 1.0]));
+    let psf0 = lens_psf(&d, &axis, 1.0).expect("psf on axis");
+    assert_eq!(psf0.summary.image_stretch, Some([1.0, 1.0]));
 }
