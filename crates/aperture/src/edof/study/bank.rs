@@ -177,6 +177,9 @@ impl PsfBank {
         check_distance("filter_distance_m", filter_distance_m, f)?;
         let design = Design::new(camera, pupil, f_number, scene_dim)?;
         let engine = design.engine();
+        // the filter's PSF first and alone: an undersampled pupil is refused
+        // by it before any distance (the sampling raise depends on which
+        // refusal comes first)
         let filter_psf = design.folded_psf(engine.as_ref(), filter_distance_m, scene_dim)?;
         let entries = distances_m
             .par_iter()
