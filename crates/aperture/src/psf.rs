@@ -35,12 +35,13 @@ const SPARE_WORK_POOL_BYTES: usize = 256 << 20;
 /// Workspaces of [`PsfEngine::psf`] and [`PsfEngine::with_psf`] returned by
 /// earlier calls, with their precision and bytes, oldest first. A later PSF
 /// reuses one instead of allocating and zeroing its buffers again (half the
-/// time of a 512-sample PSF; a fifth of the EDOF study's, whose banks each
-/// have their own pupil sampling): a workspace serves any plan of its
-/// precision, because every path of [`PsfEngine::psf_into`] grows the
-/// buffers it needs, uses exactly the slices of its shape and writes what it
-/// reads (as through focus's reuse of one workspace over many planes already
-/// relies on). Shared by the threads, because a PSF's own transforms run on
+/// time of a 512-sample PSF; in the nominal EDOF study, whose banks each have
+/// their own pupil sampling, fresh workspaces cost 3.8 s of kernel time
+/// against 6 s of computing, BENCHMARKS.md session 17): a workspace serves
+/// any plan of its precision, because every path of
+/// [`PsfEngine::psf_into`] grows the buffers it needs, uses exactly the
+/// slices of its shape and writes what it reads (as through focus's reuse of
+/// one workspace over many planes already relies on). Shared by the threads, because a PSF's own transforms run on
 /// rayon and a thread waiting for them may start another PSF, which then
 /// needs a second workspace.
 static SPARE_WORK: std::sync::Mutex<Vec<(Precision, usize, FocusWork)>> =
