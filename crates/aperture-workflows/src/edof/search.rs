@@ -182,10 +182,14 @@ pub(super) fn search(
         worst_psnr_db: out.as_ref().map_or(f64::NAN, |o| o.0),
     };
     // the grid's candidates are independent: scored in parallel, their rows
-    // written in grid order; the refinement is sequential
+    // written in grid order; the refinement is sequential. Every candidate
+    // is scored before any error is returned, so the error is the first in
+    // grid order, whatever the threads' timing
     let grid = values
         .par_iter()
         .map(|&v| score(v))
+        .collect::<Vec<_>>()
+        .into_iter()
         .collect::<WorkflowResult<Vec<_>>>()?;
     rows.extend(values.iter().zip(&grid).map(|(&v, out)| row(v, out)));
     let eval = |v: f64| -> WorkflowResult<_> {

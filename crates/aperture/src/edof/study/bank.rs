@@ -177,9 +177,10 @@ impl PsfBank {
         check_distance("filter_distance_m", filter_distance_m, f)?;
         let design = Design::new(camera, pupil, f_number, scene_dim)?;
         let engine = design.engine();
-        // the filter's PSF first and alone: an undersampled pupil is refused
-        // by it before any distance (the sampling raise depends on which
-        // refusal comes first)
+        // the filter's PSF first and alone, then the distances', whose first
+        // error in list order is returned whatever the threads' timing: an
+        // undersampled pupil's refusal says how far to raise the sampling,
+        // so which refusal comes back must not depend on the schedule
         let filter_psf = design.folded_psf(engine.as_ref(), filter_distance_m, scene_dim)?;
         let entries = distances_m
             .par_iter()
@@ -187,6 +188,8 @@ impl PsfBank {
                 let psf = design.folded_psf(engine.as_ref(), z, scene_dim)?;
                 Ok((z, design.w20(z), psf))
             })
+            .collect::<Vec<Result<_>>>()
+            .into_iter()
             .collect::<Result<Vec<_>>>()?;
         Ok(PsfBank {
             f_number,
