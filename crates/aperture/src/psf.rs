@@ -41,9 +41,9 @@ const SPARE_WORK_POOL_BYTES: usize = 256 << 20;
 /// any plan of its precision, because every path of
 /// [`PsfEngine::psf_into`] grows the buffers it needs, uses exactly the
 /// slices of its shape and writes what it reads (as through focus's reuse of
-/// one workspace over many planes already relies on). Shared by the threads, because a PSF's own transforms run on
-/// rayon and a thread waiting for them may start another PSF, which then
-/// needs a second workspace.
+/// one workspace over many planes already relies on). Shared by the
+/// threads, because a PSF's own transforms run on rayon and a thread waiting
+/// for them may start another PSF, which then needs a second workspace.
 static SPARE_WORK: std::sync::Mutex<Vec<(Precision, usize, FocusWork)>> =
     std::sync::Mutex::new(Vec::new());
 
@@ -344,7 +344,7 @@ impl<'a> PsfEngine<'a> {
 
     /// `reduce` applied to the data of [`PsfEngine::psf`] (the same unit-sum
     /// intensity, bit for bit, `M×M` row-major, centre at `[M/2, M/2]`),
-    /// computed in this thread's reused buffers, with the Strehl ratio. For
+    /// computed in a pooled workspace and image, with the Strehl ratio. For
     /// callers that reduce each PSF at once (fold it into a scene's period,
     /// sample it) and would otherwise fault in a fresh `M²` array per PSF.
     ///
