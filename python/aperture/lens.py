@@ -98,7 +98,7 @@ def psf(design, field_deg: float | None = None, opd_samples: int | None = None, 
     the lens's first field angle. Off axis the pattern is laid out on the
     flat image plane, stretched by the bundle's obliquity (about 1/cos θ'
     sagittally and 1/cos³ θ' tangentially; see docs/design-file.md), on the
-    same grid.
+    same grid; ``.image_stretch`` is that (s_x, s_y), (1, 1) on axis.
 
     Example:
         >>> p = aperture.lens.psf("examples/cooke_triplet.toml", field_deg=14)

@@ -141,14 +141,15 @@ pub fn lens_psf_native(
     opd_samples: Option<usize>,
     max_memory_gb: f64,
 ) -> PyResult<Psf> {
-    let p = compute(py, move || {
+    let r = compute(py, move || {
         let d = design(&text, &name)?;
         let spec = pupil_spec(field_deg, opd_samples);
-        Ok(lens_psf(&d, &spec, max_memory_gb)
-            .map_err(lens_failure)?
-            .psf)
+        lens_psf(&d, &spec, max_memory_gb).map_err(lens_failure)
     })?;
-    Ok(psf_object(py, p, 0.0))
+    let stretch = r.summary.image_stretch.map(|[x, y]| (x, y));
+    let mut p = psf_object(py, r.psf, 0.0);
+    p.image_stretch = stretch;
+    Ok(p)
 }
 
 /// Native `lens.through_focus`: planes as W20 (waves of the primary

@@ -93,6 +93,9 @@ pub struct Psf {
     f_number: f64,
     /// The defocus the PSF was computed at, waves.
     w20_waves: f64,
+    /// A traced lens's off-axis stretch (s_x, s_y), sagittal and
+    /// tangential, (1, 1) on axis; None for pupil designs.
+    pub(crate) image_stretch: Option<(f64, f64)>,
     /// Non-fatal sampling problems found.
     warnings: Vec<String>,
 }
@@ -200,6 +203,7 @@ pub(crate) fn psf_object(py: Python<'_>, p: aperture::psf::Psf, w20_waves: f64) 
         wavelength_nm: p.reference_wavelength_m * 1e9,
         f_number: p.f_number,
         w20_waves,
+        image_stretch: None,
         warnings: p.warnings,
         data: out2(py, p.data),
     }
@@ -301,6 +305,8 @@ pub struct ThroughFocus {
     energy_in_grid: f64,
     /// W20 of the plane with the highest Strehl ratio.
     best_focus_w20_waves: f64,
+    /// A traced lens's off-axis stretch (s_x, s_y), as `Psf.image_stretch`.
+    image_stretch: Option<(f64, f64)>,
     /// Non-fatal problems.
     warnings: Vec<String>,
 }
@@ -440,6 +446,7 @@ pub(crate) fn through_focus_object(
         sample_um: tf.grid.dx * 1e6,
         energy_in_grid: tf.energy_in_grid,
         best_focus_w20_waves: r.summary.best_focus_w20_waves,
+        image_stretch: r.summary.image_stretch.map(|[x, y]| (x, y)),
         warnings: tf.warnings,
     })
 }

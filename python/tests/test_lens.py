@@ -114,6 +114,19 @@ def test_lens_psf_is_the_polychromatic_psf_on_the_paraxial_grid():
     assert np.abs(core - core[::-1, :]).max() < 1e-6 * core.max()
 
 
+def test_lens_psf_states_the_off_axis_stretch():
+    # on axis no stretch; at 20° the oblique bundle widens the pattern about
+    # 1/cos θ' sagittally and 1/cos³ θ' tangentially (docs/design-file.md)
+    assert aperture.lens.psf(COOKE, field_deg=0.0, opd_samples=96).image_stretch == (1.0, 1.0)
+    sx, sy = aperture.lens.psf(COOKE, field_deg=20.0).image_stretch
+    assert 1.0 < sx < 1.1 and 1.12 < sy < 1.3 and sy > sx
+    tf = aperture.lens.through_focus(COOKE, w20_waves=[0.0], field_deg=20.0)
+    assert tf.image_stretch == pytest.approx((sx, sy), rel=1e-9)
+    # a pupil design is paraxial: nothing to state
+    d = aperture.Design.from_toml((EXAMPLES / "clear_f2.toml").read_text())
+    assert aperture.psf(d).image_stretch is None
+
+
 def test_lens_through_focus_polychromatic_and_monochromatic():
     dz = np.arange(-200.0, 101.0, 10.0)
     mono = aperture.lens.through_focus(COOKE, dz_um=dz, field_deg=0.0, opd_samples=96, monochromatic=True)
