@@ -752,7 +752,7 @@ mod tests {
     use super::*;
     use crate::pupil::{Aperture, PhaseTerm, Pupil};
 
-    /// `psf` reuses the thread's last workspace: after PSFs of other pupils
+    /// `psf` reuses a pooled workspace: after PSFs of other pupils
     /// (phased, clear, another size) a PSF equals, bit for bit, the one
     /// computed in a fresh workspace.
     #[test]

@@ -51,15 +51,20 @@ fn reference(
     (psf, mtf, strehl)
 }
 
-#[test]
-fn fused_planes_equal_the_unfused_reference_to_the_bit() {
-    let cubic = Pupil {
+/// A square pupil with the cubic phase `α·x³ + β·y³` (waves at the edge).
+fn square_cubic(alpha_waves: f64, beta_waves: f64) -> Pupil {
+    Pupil {
         aperture: Aperture::Square,
         phase: vec![PhaseTerm::Cubic {
-            alpha_waves: 2.0,
-            beta_waves: -0.5,
+            alpha_waves,
+            beta_waves,
         }],
-    };
+    }
+}
+
+#[test]
+fn fused_planes_equal_the_unfused_reference_to_the_bit() {
+    let cubic = square_cubic(2.0, -0.5);
     // even and odd pupils; grids a multiple of the block and not
     for (pupil, n, q) in [
         (Pupil::circle(), 64, 2.0),
@@ -100,13 +105,7 @@ fn fused_planes_equal_the_unfused_reference_to_the_bit() {
 /// the pooled `psf` and `with_psf`.
 #[test]
 fn one_workspace_serves_plans_of_every_shape() {
-    let cubic = Pupil {
-        aperture: Aperture::Square,
-        phase: vec![PhaseTerm::Cubic {
-            alpha_waves: 1.5,
-            beta_waves: 0.5,
-        }],
-    };
+    let cubic = square_cubic(1.5, 0.5);
     // large, then smaller (stale data beyond the used slices), then larger
     // again (the buffers grow), odd and even, with and without phase
     let shapes = [
