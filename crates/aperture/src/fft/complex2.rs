@@ -127,7 +127,9 @@ pub fn mirror_lower_rows(out: &mut [f64], h: usize, m: usize) {
 
 /// Transposes `f(spec)` with `spec` of `h` rows × `m` columns (`[kx][ky]`,
 /// `kx < h`) into `out` (`m×m`, `[ky][kx]`); with `h < m` the columns `h..m`
-/// come from the point symmetry `out[y][x] = out[(m−y) mod m][m−x]`.
+/// come from the point symmetry `out[y][x] = out[(m−y) mod m][m−x]`
+/// ([`mirror_columns`], a copy of the values: the same bits as evaluating
+/// `f` there again).
 pub fn transpose_map_mirror<C: Copy + Sync>(
     spec: &[C],
     h: usize,
@@ -136,29 +138,69 @@ pub fn transpose_map_mirror<C: Copy + Sync>(
     f: impl Fn(C) -> f64 + Sync,
     parallel: bool,
 ) {
+    // per block of TILE output rows: f of SIDE spectrum rows' runs (contiguous
+    // reads), then stored transposed, SIDE values per output row
+    const SIDE: usize = 8;
     let body = |(block, chunk): (usize, &mut [f64])| {
         let y0 = block * TILE;
         let ny = chunk.len() / m;
-        for x0 in (0..m).step_by(TILE) {
-            let x1 = (x0 + TILE).min(m);
-            for x in x0..x1 {
-                if x < h {
-                    let col = &spec[x * m + y0..x * m + y0 + ny];
-                    for (dy, c) in col.iter().enumerate() {
-                        chunk[dy * m + x] = f(*c);
-                    }
-                } else {
-                    // point symmetry: out[y][x] = f(spec[m − x][(m − y) mod m])
-                    let col = &spec[(m - x) * m..(m - x + 1) * m];
-                    for dy in 0..ny {
-                        let y = y0 + dy;
-                        chunk[dy * m + x] = f(col[if y == 0 { 0 } else { m - y }]);
-                    }
+        let mut vals = [0.0f64; SIDE * TILE];
+        for x0 in (0..h.min(m)).step_by(SIDE) {
+            let x1 = (x0 + SIDE).min(h.min(m));
+            for (k, x) in (x0..x1).enumerate() {
+                let run = &spec[x * m + y0..x * m + y0 + ny];
+                for (v, c) in vals[k * TILE..k * TILE + ny].iter_mut().zip(run) {
+                    *v = f(*c);
+                }
+            }
+            for dy in 0..ny {
+                let dst = &mut chunk[dy * m + x0..dy * m + x1];
+                for (k, v) in dst.iter_mut().enumerate() {
+                    *v = vals[k * TILE + dy];
                 }
             }
         }
     };
     for_each_chunk(out, TILE * m, parallel, body);
+    mirror_columns(out, h, m, parallel);
+}
+
+/// Fills the columns `h..m` of an `m×m` array from its columns `1..=m−h` by
+/// the point symmetry of a real input's spectrum about the origin of the
+/// periodic grid, `out[y][x] = out[(m−y) mod m][m−x]` (rows `y` and `m − y`
+/// fill each other's right parts; with `h = m/2 + 1` the two parts are
+/// disjoint).
+pub(crate) fn mirror_columns(out: &mut [f64], h: usize, m: usize, parallel: bool) {
+    if h >= m || m < 2 || out.len() < m * m {
+        return;
+    }
+    let own = |row: &mut [f64]| {
+        for x in h..m {
+            row[x] = row[m - x];
+        }
+    };
+    let pair = |(a, b): (&mut [f64], &mut [f64])| {
+        for x in h..m {
+            a[x] = b[m - x];
+            b[x] = a[m - x];
+        }
+    };
+    let (first, rest) = out[..m * m].split_at_mut(m);
+    own(first);
+    // rows 1..=q pair with rows m−1..=m−q; for even m, row m/2 pairs with itself
+    let q = (m - 1) / 2;
+    let (top, rest) = rest.split_at_mut(q * m);
+    let (middle, bottom) = rest.split_at_mut((m - 1 - 2 * q) * m);
+    if !middle.is_empty() {
+        own(middle);
+    }
+    if parallel {
+        top.par_chunks_mut(m)
+            .zip(bottom.par_chunks_mut(m).rev())
+            .for_each(pair);
+    } else {
+        top.chunks_mut(m).zip(bottom.chunks_mut(m).rev()).for_each(pair);
+    }
 }
 
 /// Writes the transpose of the `n×n` array `src`, modulated by `(−1)^(i+j)`,
@@ -297,4 +339,37 @@ pub fn pack_row_pairs<T: Real>(src: &[f64], m: usize, dst: &mut [Complex<T>], pa
         }
     };
     for_each_chunk(dst, m, parallel, body);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_complex::Complex64;
+
+    #[test]
+    fn transpose_map_mirror_is_the_transpose_and_the_point_symmetry() {
+        // even and odd m, blocks that do and do not divide m, serial and parallel
+        for m in [2usize, 3, 7, 8, 16, 17, 40, 63] {
+            let h = m / 2 + 1;
+            let spec: Vec<Complex64> = (0..h * m)
+                .map(|k| Complex64::new((k * 7 % 13) as f64 - 6.0, (k % 5) as f64 * 0.3))
+                .collect();
+            let f = |c: Complex64| c.norm_sqr().sqrt() * 0.7;
+            let mut expected = vec![0.0; m * m];
+            for y in 0..m {
+                for x in 0..m {
+                    expected[y * m + x] = if x < h {
+                        f(spec[x * m + y])
+                    } else {
+                        f(spec[(m - x) * m + (m - y) % m])
+                    };
+                }
+            }
+            for parallel in [false, true] {
+                let mut out = vec![f64::NAN; m * m];
+                transpose_map_mirror(&spec, h, m, &mut out, f, parallel);
+                assert_eq!(out, expected, "m={m} parallel={parallel}");
+            }
+        }
+    }
 }

@@ -46,6 +46,8 @@ pub(crate) struct Buffers<T> {
     pub(crate) scratch: Vec<Complex<T>>,
     /// One block of pupil rows of the field, in `f64` (fused path).
     pub(crate) field_tile: Vec<Complex64>,
+    /// One block of MTF values before their transposed store (fused path).
+    pub(crate) mag: Vec<f64>,
 }
 
 impl<T: Real> Buffers<T> {
@@ -92,6 +94,8 @@ impl FocusWork {
                 .sum::<usize>()
             + of(&b64.field_tile)
             + of(&b32.field_tile)
+            + of(&b64.mag)
+            + of(&b32.mag)
     }
 }
 

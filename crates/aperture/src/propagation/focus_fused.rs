@@ -174,7 +174,18 @@ fn fused_in<T: Real>(
     );
     if let Some(t) = mtf {
         let packed = &b.spec[..(m / 2) * m];
-        mtf_blocks(fft, m, packed, &mut t[..m * m], &mut b.tile, &mut b.scratch);
+        if b.mag.len() < BLOCK * m {
+            b.mag.resize(BLOCK * m, 0.0);
+        }
+        mtf_blocks(
+            fft,
+            m,
+            packed,
+            &mut t[..m * m],
+            &mut b.tile,
+            &mut b.scratch,
+            &mut b.mag,
+        );
     }
     sum
 }
@@ -350,6 +361,7 @@ fn mtf_blocks<T: Real>(
     mtf: &mut [f64],
     tile: &mut [Complex<T>],
     scratch: &mut [Complex<T>],
+    mag: &mut [f64],
 ) {
     let h = m / 2 + 1;
     let half = T::narrow(0.5);
@@ -379,18 +391,15 @@ fn mtf_blocks<T: Real>(
     let dc = tile[(m / 2 - d0) * m + m / 2].norm_sqr().widen().sqrt();
     let inv = if dc > 0.0 { 1.0 / dc } else { 1.0 };
     let f = |c: Complex<T>| c.norm_sqr().widen().sqrt() * inv;
-    let write = |r0: usize, r1: usize, tile: &[Complex<T>], mtf: &mut [f64]| {
-        for (y, out) in mtf.chunks_mut(m).enumerate() {
-            let ym = if y == 0 { 0 } else { m - y };
-            for r in r0..r1 {
-                let row = &tile[(r - r0) * m..(r - r0 + 1) * m];
-                out[r] = f(row[y]);
-                // columns h..m by the point symmetry out[y][x] = out[(m−y) mod m][m−x]
-                if r >= 1 && r < m / 2 {
-                    out[m - r] = f(row[ym]);
-                }
-            }
+    // |·|/DC of each spectrum row taken contiguously (vectorised), then
+    // stored transposed into the MTF columns `r0..r1`
+    let mut write = |r0: usize, r1: usize, tile: &[Complex<T>], mtf: &mut [f64]| {
+        let nr = r1 - r0;
+        let mag = &mut mag[..nr * m];
+        for (v, c) in mag.iter_mut().zip(&tile[..nr * m]) {
+            *v = f(*c);
         }
+        store_transposed(mag, nr, m, &mut mtf[..m * m], r0);
     };
     write(d0, d1, tile, mtf);
     for r0 in (0..h).step_by(BLOCK) {
@@ -400,6 +409,26 @@ fn mtf_blocks<T: Real>(
         let r1 = (r0 + BLOCK).min(h);
         spectrum_rows(r0, r1, tile);
         write(r0, r1, tile, mtf);
+    }
+    crate::fft::complex2::mirror_columns(mtf, h, m, false);
+}
+
+/// `out[y][x0 + k] = block[k][y]` for the `rows` rows of `block` (each `m`
+/// long), in 8×8 tiles: eight source lines feed each group of destination
+/// rows, within the ways of an L1 set.
+fn store_transposed(block: &[f64], rows: usize, m: usize, out: &mut [f64], x0: usize) {
+    const SIDE: usize = 8;
+    for y0 in (0..m).step_by(SIDE) {
+        let y1 = (y0 + SIDE).min(m);
+        for k0 in (0..rows).step_by(SIDE) {
+            let k1 = (k0 + SIDE).min(rows);
+            for y in y0..y1 {
+                let dst = &mut out[y * m + x0 + k0..y * m + x0 + k1];
+                for (dk, v) in dst.iter_mut().enumerate() {
+                    *v = block[(k0 + dk) * m + y];
+                }
+            }
+        }
     }
 }
 

@@ -131,20 +131,59 @@ pub fn max_phase_step_waves(p: &SampledPupil, scale: f64, extra_w20_waves: f64) 
             row_phase(i + 1, &mut down);
         }
         let arow = &a[i * n..(i + 1) * n];
-        for j in 0..n {
-            if arow[j] <= 0.0 {
-                continue;
-            }
-            if j + 1 < n && arow[j + 1] > 0.0 {
-                worst = worst.max((here[j + 1] - here[j]).abs());
-            }
-            if !last && a[(i + 1) * n + j] > 0.0 {
-                worst = worst.max((down[j] - here[j]).abs());
-            }
+        if n > 1 {
+            let across = pair_max(&arow[..n - 1], &arow[1..], &here[..n - 1], &here[1..]);
+            worst = keep_larger(worst, across);
+        }
+        if !last {
+            let below = &a[(i + 1) * n..(i + 2) * n];
+            worst = keep_larger(worst, pair_max(arow, below, &here[..n], &down[..n]));
         }
         std::mem::swap(&mut here, &mut down);
     }
     worst
+}
+
+/// `v` when it exceeds `acc`, else `acc`: the running maximum of finite
+/// steps (a NaN step never exceeds, so it is skipped as `f64::max` skips
+/// it), in one `maxpd` lane.
+#[inline(always)]
+fn keep_larger(acc: f64, v: f64) -> f64 {
+    if v > acc {
+        v
+    } else {
+        acc
+    }
+}
+
+/// `max(0, |p1[k] − p0[k]|)` over the pairs `k` where both `a0[k]` and
+/// `a1[k]` transmit, in four interleaved running maxima (independent
+/// chains; the maximum of a set does not depend on the order).
+fn pair_max(a0: &[f64], a1: &[f64], p0: &[f64], p1: &[f64]) -> f64 {
+    let step = |a: f64, b: f64, x: f64, y: f64| {
+        if a > 0.0 && b > 0.0 {
+            (y - x).abs()
+        } else {
+            0.0
+        }
+    };
+    let mut acc = [0.0f64; 4];
+    let (c0, c1, q0, q1) = (
+        a0.chunks_exact(4),
+        a1.chunks_exact(4),
+        p0.chunks_exact(4),
+        p1.chunks_exact(4),
+    );
+    let tail = (c0.remainder(), c1.remainder(), q0.remainder(), q1.remainder());
+    for (((a, b), x), y) in c0.zip(c1).zip(q0).zip(q1) {
+        for l in 0..4 {
+            acc[l] = keep_larger(acc[l], step(a[l], b[l], x[l], y[l]));
+        }
+    }
+    for k in 0..tail.0.len() {
+        acc[0] = keep_larger(acc[0], step(tail.0[k], tail.1[k], tail.2[k], tail.3[k]));
+    }
+    keep_larger(keep_larger(acc[0], acc[1]), keep_larger(acc[2], acc[3]))
 }
 
 /// The [`Error::Undersampled`] for a step, with the sampling that would resolve it.
@@ -247,4 +286,65 @@ pub fn counted_edge_factor(p: &SampledPupil) -> f64 {
         return 1.0;
     }
     edges * std::f64::consts::FRAC_PI_4 * n as f64 / (4.0 * area)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pupil::{PhaseTerm, Pupil};
+
+    /// The step scan written plainly: every transmitting neighbour pair, one
+    /// running maximum (the reference the lane scan must equal to the bit).
+    fn plain_max_step(p: &SampledPupil, scale: f64, w20: f64) -> f64 {
+        let n = p.n();
+        let phase = |i: usize, j: usize| {
+            let base = if p.phase_waves.is_empty() {
+                0.0
+            } else {
+                scale * p.phase_waves[[i, j]]
+            };
+            base + w20 * (p.coords[i] * p.coords[i] + p.coords[j] * p.coords[j])
+        };
+        let on = |i: usize, j: usize| p.amplitude[[i, j]] > 0.0;
+        let mut worst: f64 = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                if on(i, j) && j + 1 < n && on(i, j + 1) {
+                    worst = worst.max((phase(i, j + 1) - phase(i, j)).abs());
+                }
+                if on(i, j) && i + 1 < n && on(i + 1, j) {
+                    worst = worst.max((phase(i + 1, j) - phase(i, j)).abs());
+                }
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn the_lane_scan_equals_the_plain_scan_to_the_bit() {
+        let coma = Pupil::circle().with(PhaseTerm::Zernike {
+            noll: 8,
+            rms_waves: 0.2,
+        });
+        for n in [1, 2, 3, 5, 8, 33, 64] {
+            let mut pupils = vec![Pupil::circle().sample(n, 0.01), coma.sample(n, 0.01)];
+            // a scattered mask and a rough phase, so the worst pair sits anywhere
+            let mut rough = coma.sample(n, 0.01);
+            for ((i, j), a) in rough.amplitude.indexed_iter_mut() {
+                *a = if (i * 7 + j * 13) % 5 == 0 { 0.0 } else { 1.0 };
+            }
+            rough.phase_waves =
+                ndarray::Array2::from_shape_fn((n, n), |(i, j)| ((i * 31 + j * 17) % 23) as f64 * 0.04);
+            pupils.push(rough);
+            for p in &pupils {
+                for (scale, w20) in [(1.0, 0.0), (1.0, 1.7), (0.8, -2.3)] {
+                    assert_eq!(
+                        max_phase_step_waves(p, scale, w20).to_bits(),
+                        plain_max_step(p, scale, w20).to_bits(),
+                        "n={n} scale={scale} w20={w20}"
+                    );
+                }
+            }
+        }
+    }
 }
