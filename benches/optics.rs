@@ -12,13 +12,16 @@ use aperture::propagation::FocusPlan;
 use aperture::psf::PsfEngine;
 use aperture::pupil::sampling::{max_phase_step_waves, padded_size};
 use aperture::pupil::{Aperture, PhaseTerm, Pupil};
-use aperture::through_focus::{linspace, plane_psf_mtf};
+use aperture::through_focus::plane_psf_mtf;
 use criterion::{criterion_group, criterion_main, Criterion};
 use num_complex::Complex64;
-use rayon::prelude::*;
 use rustfft::FftPlanner;
 use std::hint::black_box;
 use std::time::Duration;
+
+#[path = "w2_workload.rs"]
+mod w2_workload;
+use w2_workload::{Floor, Stack};
 
 const LAMBDA: f64 = 550e-9;
 const FNUM: f64 = 10.0;
@@ -75,62 +78,21 @@ fn w1(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) {
     });
 }
 
-/// W2/W3: 41 planes W20 ∈ [−2, 2], 256 across, Q = 2, PSF + 2D MTF per plane.
+/// W2/W3 (`w2_workload::Stack`): 41 planes, PSF + 2D MTF per plane.
 fn stack(
     g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
     name: &str,
     pupil: Pupil,
     precision: Precision,
 ) {
-    let n = 256;
-    let plan = FocusPlan::with_precision(n, padded_size(n, 2.0), precision).unwrap();
-    let m = plan.m();
-    let w20 = linspace(-2.0, 2.0, 41);
-    let mut psfs = vec![0.0; 41 * m * m];
-    let mut mtfs = vec![0.0; 41 * m * m];
-    g.bench_function(name, |b| {
-        b.iter(|| {
-            let sampled = pupil.sample(n, 0.01);
-            let engine = PsfEngine::with_plan(&sampled, plan.clone(), 2.0, LAMBDA, FNUM);
-            psfs.par_chunks_mut(m * m)
-                .zip(mtfs.par_chunks_mut(m * m))
-                .zip(w20.par_iter())
-                // as `through_focus`: a few jobs per thread, one workspace each
-                .with_min_len(41usize.div_ceil(2 * rayon::current_num_threads()))
-                .for_each_init(
-                    || plan.workspace(),
-                    |work, ((p, t), w)| {
-                        black_box(plane_psf_mtf(&engine, *w, work, p, t, false).unwrap());
-                    },
-                );
-        })
-    });
+    let mut stack = Stack::new(pupil, precision);
+    g.bench_function(name, |b| b.iter(|| stack.run()));
 }
 
-/// The row FFTs W2 needs, alone (no transposes, no pupil, no |·|²): per plane
-/// 256 + 512 rows for the pruned PSF transform of the 256² pupil, and
-/// 256 packed + 257 rows for the real-input MTF transform of the 512² PSF.
+/// The row FFTs W2 needs, alone (`w2_workload::Floor`).
 fn w2_floor(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) {
-    let m = 512;
-    let fft = FftPlanner::new().plan_fft_forward(m);
-    let rows = [256usize, 512, 256, 257];
-    g.bench_function("w2_fft_floor", |b| {
-        b.iter(|| {
-            // one buffer per job and a few jobs per thread, as the stacks
-            (0..41)
-                .into_par_iter()
-                .with_min_len(41usize.div_ceil(2 * rayon::current_num_threads()))
-                .for_each_init(
-                    || vec![Complex64::new(1.0, 0.5); 512 * m],
-                    |buf, _| {
-                        for r in rows {
-                            fft_rows(&mut buf[..r * m], m, &fft, false);
-                        }
-                        black_box(&buf[0]);
-                    },
-                );
-        })
-    });
+    let floor = Floor::new();
+    g.bench_function("w2_fft_floor", |b| b.iter(|| floor.run()));
 }
 
 /// One W2 plane (W20 = 1 wave, f64, one core), stage by stage through the
