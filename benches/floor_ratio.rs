@@ -49,7 +49,7 @@ fn main() {
         .max(1);
     let mut f64_stack = Stack::new(Pupil::circle(), Precision::F64);
     let mut f32_stack = Stack::new(Pupil::circle(), Precision::F32);
-    let floor = Floor::new();
+    let floor = Floor::default();
     // warm up: plans, pages of the stacks, the thread pool
     f64_stack.run();
     f32_stack.run();

@@ -91,7 +91,7 @@ fn stack(
 
 /// The row FFTs W2 needs, alone (`w2_workload::Floor`).
 fn w2_floor(g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>) {
-    let floor = Floor::new();
+    let floor = Floor::default();
     g.bench_function("w2_fft_floor", |b| b.iter(|| floor.run()));
 }
 

@@ -77,15 +77,17 @@ pub struct Floor {
     fft: Arc<dyn Fft<f64>>,
 }
 
-impl Floor {
-    const M: usize = 512;
-    const ROWS: [usize; 4] = [256, 512, 256, 257];
-
-    pub fn new() -> Self {
+impl Default for Floor {
+    fn default() -> Self {
         Floor {
             fft: FftPlanner::new().plan_fft_forward(Self::M),
         }
     }
+}
+
+impl Floor {
+    const M: usize = 512;
+    const ROWS: [usize; 4] = [256, 512, 256, 257];
 
     /// The timed body: one buffer per job and a few jobs per thread, as the stacks.
     pub fn run(&self) {
