@@ -77,7 +77,10 @@ fn main() {
         let t = sorted(t.clone());
         println!("{name:<34} {:>9.2} {:>9.2}", t[0], quantile(&t, 0.5));
     }
-    println!("{:<34} {:>9} {:>9} {:>9}", "per-round ratio / floor", "p10", "median", "p90");
+    println!(
+        "{:<34} {:>9} {:>9} {:>9}",
+        "per-round ratio / floor", "p10", "median", "p90"
+    );
     for (name, r) in [("f64 (target ≤ 1.5)", &r64), ("f32", &r32)] {
         println!(
             "{name:<34} {:>9.2} {:>9.2} {:>9.2}",

@@ -199,7 +199,9 @@ pub(crate) fn mirror_columns(out: &mut [f64], h: usize, m: usize, parallel: bool
             .zip(bottom.par_chunks_mut(m).rev())
             .for_each(pair);
     } else {
-        top.chunks_mut(m).zip(bottom.chunks_mut(m).rev()).for_each(pair);
+        top.chunks_mut(m)
+            .zip(bottom.chunks_mut(m).rev())
+            .for_each(pair);
     }
 }
 

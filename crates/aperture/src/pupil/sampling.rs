@@ -174,7 +174,12 @@ fn pair_max(a0: &[f64], a1: &[f64], p0: &[f64], p1: &[f64]) -> f64 {
         p0.chunks_exact(4),
         p1.chunks_exact(4),
     );
-    let tail = (c0.remainder(), c1.remainder(), q0.remainder(), q1.remainder());
+    let tail = (
+        c0.remainder(),
+        c1.remainder(),
+        q0.remainder(),
+        q1.remainder(),
+    );
     for (((a, b), x), y) in c0.zip(c1).zip(q0).zip(q1) {
         for l in 0..4 {
             acc[l] = keep_larger(acc[l], step(a[l], b[l], x[l], y[l]));
@@ -333,8 +338,9 @@ mod tests {
             for ((i, j), a) in rough.amplitude.indexed_iter_mut() {
                 *a = if (i * 7 + j * 13) % 5 == 0 { 0.0 } else { 1.0 };
             }
-            rough.phase_waves =
-                ndarray::Array2::from_shape_fn((n, n), |(i, j)| ((i * 31 + j * 17) % 23) as f64 * 0.04);
+            rough.phase_waves = ndarray::Array2::from_shape_fn((n, n), |(i, j)| {
+                ((i * 31 + j * 17) % 23) as f64 * 0.04
+            });
             pupils.push(rough);
             for p in &pupils {
                 for (scale, w20) in [(1.0, 0.0), (1.0, 1.7), (0.8, -2.3)] {
