@@ -102,7 +102,8 @@ pub fn through_focus(
     )?;
     let m = engine.plan().m();
     let planes = w20_waves.len();
-    let mut stack = vec![0.0; planes * m * m];
+    // fresh per call (86 MB at 41 × 512²): huge pages spare its page faults
+    let mut stack = crate::fft::pages::zeros_fresh(planes * m * m);
     let fgrid = frequency_grid(&engine.grid());
     let c = m / 2;
     let freq_axis: Vec<f64> = (0..m - c).map(|k| k as f64 * fgrid.dx).collect();

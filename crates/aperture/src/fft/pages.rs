@@ -84,6 +84,24 @@ pub(crate) fn zeros_huge(len: usize) -> Vec<f64> {
     v
 }
 
+/// glibc's largest dynamic mmap threshold (`DEFAULT_MMAP_THRESHOLD_MAX`,
+/// 32 MiB on 64-bit, `mallopt(3)`): allocations this large always come
+/// fresh from the kernel, so every call faults their pages in again; smaller
+/// ones are served from the heap's recycled memory after the first free.
+pub(crate) const FRESH_MAP_BYTES: usize = 32 << 20;
+
+/// `len` zeros for a large result made on every call (a through-focus
+/// stack): advised for huge pages when at least [`FRESH_MAP_BYTES`], plain
+/// `vec![0.0; len]` below it, where the recycled heap memory has no faults
+/// to save (advising a 1024² PSF measured slower, session 18).
+pub(crate) fn zeros_fresh(len: usize) -> Vec<f64> {
+    if len.saturating_mul(std::mem::size_of::<f64>()) >= FRESH_MAP_BYTES {
+        zeros_huge(len)
+    } else {
+        vec![0.0; len]
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -105,6 +123,12 @@ mod tests {
             let z = zeros_huge(len);
             assert_eq!(z.len(), len);
             assert!(z.iter().all(|v| v.to_bits() == 0));
+            // below and above the fresh-mapping size
+            for want in [len, FRESH_MAP_BYTES / 8 + len] {
+                let fresh = zeros_fresh(want);
+                assert_eq!(fresh.len(), want);
+                assert!(fresh.iter().all(|v| v.to_bits() == 0));
+            }
             let mut w: Vec<u64> = Vec::with_capacity(len);
             advise_huge_pages(&w);
             w.extend((0..len as u64).map(|k| k.wrapping_mul(0x9E37_79B9_7F4A_7C15)));
