@@ -21,10 +21,7 @@ use std::time::Duration;
 
 #[path = "w2_workload.rs"]
 mod w2_workload;
-use w2_workload::{Floor, Stack};
-
-const LAMBDA: f64 = 550e-9;
-const FNUM: f64 = 10.0;
+use w2_workload::{Floor, Stack, FNUM, LAMBDA};
 
 /// W1: clear circular pupil, 512 across, Q = 2, unit-sum PSF (real-input
 /// path); `_f32` runs the same with single-precision FFTs.

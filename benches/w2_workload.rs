@@ -14,9 +14,9 @@ use rustfft::{Fft, FftPlanner};
 use std::hint::black_box;
 use std::sync::Arc;
 
-/// Wavelength and f/# of the stack (they only set the grid's units).
-const LAMBDA: f64 = 550e-9;
-const FNUM: f64 = 10.0;
+/// Wavelength and f/# of every optics bench (they only set the grid's units).
+pub const LAMBDA: f64 = 550e-9;
+pub const FNUM: f64 = 10.0;
 /// Planes, pupil samples across and padding of W2/W3.
 const PLANES: usize = 41;
 const N: usize = 256;
@@ -92,11 +92,12 @@ impl Floor {
     /// The timed body: one buffer per job and a few jobs per thread, as the stacks.
     pub fn run(&self) {
         let m = Self::M;
+        let most_rows = Self::ROWS.into_iter().max().unwrap_or(m);
         (0..PLANES)
             .into_par_iter()
             .with_min_len(min_len())
             .for_each_init(
-                || vec![Complex64::new(1.0, 0.5); 512 * m],
+                || vec![Complex64::new(1.0, 0.5); most_rows * m],
                 |buf, _| {
                     for r in Self::ROWS {
                         fft_rows(&mut buf[..r * m], m, &self.fft, false);

@@ -153,16 +153,39 @@ pub fn transpose_map_mirror<C: Copy + Sync>(
                     *v = f(*c);
                 }
             }
-            for dy in 0..ny {
-                let dst = &mut chunk[dy * m + x0..dy * m + x1];
-                for (k, v) in dst.iter_mut().enumerate() {
-                    *v = vals[k * TILE + dy];
-                }
-            }
+            store_transposed(&vals, TILE, x1 - x0, ny, m, chunk, x0);
         }
     };
     for_each_chunk(out, TILE * m, parallel, body);
     mirror_columns(out, h, m, parallel);
+}
+
+/// `out[y·m + x0 + k] = block[k·stride + y]` for `k < rows`, `y < ny`: the
+/// transposed store of `rows` runs of `ny` values into columns `x0..x0+rows`
+/// of the rows of `out` (each `m` long), in 8×8 tiles, so that eight source
+/// lines feed each group of destination rows, within the ways of an L1 set.
+pub(crate) fn store_transposed(
+    block: &[f64],
+    stride: usize,
+    rows: usize,
+    ny: usize,
+    m: usize,
+    out: &mut [f64],
+    x0: usize,
+) {
+    const SIDE: usize = 8;
+    for y0 in (0..ny).step_by(SIDE) {
+        let y1 = (y0 + SIDE).min(ny);
+        for k0 in (0..rows).step_by(SIDE) {
+            let k1 = (k0 + SIDE).min(rows);
+            for y in y0..y1 {
+                let dst = &mut out[y * m + x0 + k0..y * m + x0 + k1];
+                for (dk, v) in dst.iter_mut().enumerate() {
+                    *v = block[(k0 + dk) * stride + y];
+                }
+            }
+        }
+    }
 }
 
 /// Fills the columns `h..m` of an `m×m` array from its columns `1..=m−h` by

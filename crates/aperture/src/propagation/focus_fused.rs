@@ -399,7 +399,7 @@ fn mtf_blocks<T: Real>(
         for (v, c) in mag.iter_mut().zip(&tile[..nr * m]) {
             *v = f(*c);
         }
-        store_transposed(mag, nr, m, &mut mtf[..m * m], r0);
+        crate::fft::complex2::store_transposed(mag, m, nr, m, m, &mut mtf[..m * m], r0);
     };
     write(d0, d1, tile, mtf);
     for r0 in (0..h).step_by(BLOCK) {
@@ -411,25 +411,6 @@ fn mtf_blocks<T: Real>(
         write(r0, r1, tile, mtf);
     }
     crate::fft::complex2::mirror_columns(mtf, h, m, false);
-}
-
-/// `out[y][x0 + k] = block[k][y]` for the `rows` rows of `block` (each `m`
-/// long), in 8×8 tiles: eight source lines feed each group of destination
-/// rows, within the ways of an L1 set.
-fn store_transposed(block: &[f64], rows: usize, m: usize, out: &mut [f64], x0: usize) {
-    const SIDE: usize = 8;
-    for y0 in (0..m).step_by(SIDE) {
-        let y1 = (y0 + SIDE).min(m);
-        for k0 in (0..rows).step_by(SIDE) {
-            let k1 = (k0 + SIDE).min(rows);
-            for y in y0..y1 {
-                let dst = &mut out[y * m + x0 + k0..y * m + x0 + k1];
-                for (dk, v) in dst.iter_mut().enumerate() {
-                    *v = block[(k0 + dk) * m + y];
-                }
-            }
-        }
-    }
 }
 
 #[cfg(test)]
