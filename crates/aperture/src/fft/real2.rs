@@ -16,6 +16,12 @@
 //!   `Z` its transform, `A(k) = (Z(k) + Z̄(−k))/2` and
 //!   `B(k) = (Z(k) − Z̄(−k))/(2i)` (Press et al., *Numerical Recipes*,
 //!   3rd ed., §12.3). Rows that are known to be zero are not transformed.
+//! - Between the passes, the row spectra are kept by groups of rows and
+//!   tiles of columns ([`RowSpectra`]), and the fused filters leave their
+//!   inverse column transforms row by row within each tile
+//!   ([`RealFft2::column_blocks_to_rows`]), so that both transposing reads
+//!   go over long contiguous runs rather than one short run per row or
+//!   column (the layouts change no value: same operations, same order).
 //! - Plans come from one process-wide planner, so repeated calls on grids
 //!   of the same size reuse them.
 //! - Large work buffers (spectra, packed rows) come from a small
@@ -245,20 +251,37 @@ pub(crate) fn check_array_fast(field: &str, a: &ndarray::Array2<f64>) -> crate::
     crate::error::check_array(field, a)
 }
 
-/// Row transforms of some rows of a real grid, two rows per complex row.
+/// Listed grid rows per group of a [`RowSpectra`] (an even number, so a
+/// group holds whole row pairs).
+const GROUP_ROWS: usize = 16;
+
+/// Half-spectrum rows (transformed along x) of some rows of a real grid.
+///
+/// The row transforms run two rows per complex FFT (module doc) and are
+/// unpacked at once. The half rows are stored by groups of
+/// [`GROUP_ROWS`] listed rows and, within a group, by tiles of [`TILE`]
+/// columns: listed row `i = GROUP_ROWS·g + r`, column `kx = TILE·j + dk`
+/// is at `((g·tiles + j)·GROUP_ROWS + r)·TILE + dk`. One tile of one group
+/// (`GROUP_ROWS·TILE` values) is then contiguous, so the column pass reads
+/// each block of columns as a few long runs instead of one short run per
+/// row (the rows being a whole row apart; that gather was the largest
+/// single share of the 2048² Wiener filter).
 pub(crate) struct RowSpectra<T: Pooled = f64> {
-    /// Grid rows packed in each complex row (`None`: the odd row out).
-    pairs: Vec<(usize, Option<usize>)>,
-    /// `pairs.len() × cols`: the FFT along x of `a + i·b`.
+    /// The listed grid rows, in the order given.
+    listed: Vec<usize>,
+    /// Tiles of [`TILE`] columns per half row (`ceil(half / TILE)`).
+    tiles: usize,
+    /// `groups × tiles × GROUP_ROWS × TILE` values, laid out as above.
     data: Option<WorkBuf<T>>,
-    /// The pairs cover every grid row (no zero-filling needed).
+    /// The listed rows are every grid row in order (no zero-filling needed).
     dense: bool,
 }
 
 impl<T: Pooled> Default for RowSpectra<T> {
     fn default() -> Self {
         RowSpectra {
-            pairs: Vec::new(),
+            listed: Vec::new(),
+            tiles: 0,
             data: None,
             dense: false,
         }
@@ -266,9 +289,14 @@ impl<T: Pooled> Default for RowSpectra<T> {
 }
 
 impl<T: Pooled> RowSpectra<T> {
-    /// The packed row transforms (empty before the first row pass).
-    fn rows(&self) -> &[Complex<T>] {
+    /// The stored half rows (empty before the first row pass).
+    fn data(&self) -> &[Complex<T>] {
         self.data.as_deref().unwrap_or(&[])
+    }
+
+    /// Values per group (`tiles × GROUP_ROWS × TILE`).
+    fn group_len(&self) -> usize {
+        self.tiles * GROUP_ROWS * TILE
     }
 }
 
@@ -340,12 +368,6 @@ impl<T: Pooled> RealFft2<T> {
         WorkBuf::uninit(self.half * self.rows)
     }
 
-    /// Distance between packed rows in a [`RowSpectra`] (padding them by a
-    /// few samples against cache-set aliasing made no measurable difference).
-    fn row_stride(&self) -> usize {
-        self.cols
-    }
-
     /// A buffer for one block of [`TILE`] spectrum columns.
     pub(crate) fn block_buffer(&self) -> Vec<Complex<T>> {
         vec![Complex::default(); TILE * self.rows]
@@ -370,14 +392,14 @@ impl<T: Pooled> RealFft2<T> {
     where
         F: Fn(usize, &mut [f64]) + Sync,
     {
-        let cols = self.cols;
+        let (cols, half) = (self.cols, self.half);
         let in_cols = in_cols.min(cols);
-        out.pairs.clear();
-        out.pairs
-            .extend(grid_rows.chunks(2).map(|c| (c[0], c.get(1).copied())));
+        out.listed.clear();
+        out.listed.extend_from_slice(grid_rows);
         out.dense = grid_rows.len() == self.rows;
-        let stride = self.row_stride();
-        let len = out.pairs.len() * stride;
+        out.tiles = half.div_ceil(TILE);
+        let group_len = out.group_len();
+        let len = grid_rows.len().div_ceil(GROUP_ROWS) * group_len;
         let data = match out.data.take() {
             Some(mut d) if d.0.capacity() >= len => {
                 d.0.resize(len, Complex::default());
@@ -387,31 +409,50 @@ impl<T: Pooled> RealFft2<T> {
         };
         let data = out.data.insert(data);
         let fft = &self.row_fwd;
-        let pairs = &out.pairs;
-        data.par_chunks_mut(stride)
-            .zip(pairs.par_iter())
+        let real_half = T::narrow(0.5);
+        let minus_half_i = Complex::new(T::zero(), -real_half);
+        data.par_chunks_mut(group_len)
+            .zip(grid_rows.par_chunks(GROUP_ROWS))
             .map_init(
-                || (vec![0.0; in_cols], vec![0.0; in_cols], self.scratch()),
-                |(a, b, scratch), (row, &(ya, yb))| {
-                    let row = &mut row[..cols];
-                    fill(ya, a);
-                    let mut finite = all_finite(a);
-                    match yb {
-                        Some(yb) => {
-                            fill(yb, b);
-                            finite &= all_finite(b);
-                            for ((o, x), y) in row.iter_mut().zip(a.iter()).zip(b.iter()) {
-                                *o = Complex::new(T::narrow(*x), T::narrow(*y));
+                || {
+                    let z = vec![Complex::<T>::default(); cols];
+                    (vec![0.0; in_cols], vec![0.0; in_cols], z, self.scratch())
+                },
+                |(a, b, z, scratch), (group, ys)| {
+                    let mut finite = true;
+                    for (q, pair) in ys.chunks(2).enumerate() {
+                        fill(pair[0], a);
+                        finite &= all_finite(a);
+                        match pair.get(1) {
+                            Some(&yb) => {
+                                fill(yb, b);
+                                finite &= all_finite(b);
+                                for ((o, x), y) in z.iter_mut().zip(a.iter()).zip(b.iter()) {
+                                    *o = Complex::new(T::narrow(*x), T::narrow(*y));
+                                }
+                            }
+                            None => {
+                                for (o, x) in z.iter_mut().zip(a.iter()) {
+                                    *o = Complex::new(T::narrow(*x), T::zero());
+                                }
                             }
                         }
-                        None => {
-                            for (o, x) in row.iter_mut().zip(a.iter()) {
-                                *o = Complex::new(T::narrow(*x), T::zero());
+                        z[in_cols..].fill(Complex::default());
+                        fft.process_with_scratch(z, scratch);
+                        // unpack A(k) = (Z(k) + Z̄(−k))/2, B(k) = (Z(k) − Z̄(−k))/(2i)
+                        let ra = 2 * q;
+                        let with_b = pair.len() == 2;
+                        for kx in 0..half {
+                            let (j, dk) = (kx / TILE, kx % TILE);
+                            let zk = z[kx];
+                            let zm = z[(cols - kx) % cols].conj();
+                            let at = (j * GROUP_ROWS + ra) * TILE + dk;
+                            group[at] = (zk + zm) * real_half;
+                            if with_b {
+                                group[at + TILE] = (zk - zm) * minus_half_i;
                             }
                         }
                     }
-                    row[in_cols..].fill(Complex::default());
-                    fft.process_with_scratch(row, scratch);
                     finite
                 },
             )
@@ -419,7 +460,8 @@ impl<T: Pooled> RealFft2<T> {
     }
 
     /// Columns `k0..k0 + nk` of the 2D half spectrum of the rows in `rs`
-    /// (`nk = block.len() / rows`), transformed along y, into `block`.
+    /// (`k0` a multiple of [`TILE`], `nk = block.len() / rows ≤ TILE`),
+    /// transformed along y, into `block`.
     pub(crate) fn columns_forward(
         &self,
         rs: &RowSpectra<T>,
@@ -427,25 +469,24 @@ impl<T: Pooled> RealFft2<T> {
         block: &mut [Complex<T>],
         scratch: &mut [Complex<T>],
     ) {
-        let (rows, cols) = (self.rows, self.cols);
+        let rows = self.rows;
         let nk = block.len() / rows;
+        debug_assert!(
+            k0.is_multiple_of(TILE) && nk <= TILE,
+            "column block {k0}+{nk}"
+        );
         if !rs.dense {
             block.fill(Complex::default());
         }
-        let half = T::narrow(0.5);
-        let minus_half_i = Complex::new(T::zero(), -half);
-        let stride = self.row_stride();
-        let data = rs.rows();
-        for (p, &(ya, yb)) in rs.pairs.iter().enumerate() {
-            let z = &data[p * stride..p * stride + cols];
+        let (j, group_len) = (k0 / TILE, rs.group_len());
+        let data = rs.data();
+        for (g, ys) in rs.listed.chunks(GROUP_ROWS).enumerate() {
+            let start = g * group_len + j * GROUP_ROWS * TILE;
+            let tile = &data[start..start + GROUP_ROWS * TILE];
             for dk in 0..nk {
-                let kx = k0 + dk;
-                let a = z[kx];
-                let b = z[(cols - kx) % cols].conj();
                 let col = &mut block[dk * rows..(dk + 1) * rows];
-                col[ya] = (a + b) * half;
-                if let Some(yb) = yb {
-                    col[yb] = (a - b) * minus_half_i;
+                for (r, &y) in ys.iter().enumerate() {
+                    col[y] = tile[r * TILE + dk];
                 }
             }
         }
@@ -477,6 +518,47 @@ impl<T: Pooled> RealFft2<T> {
         spec.par_chunks_mut(TILE * self.rows)
             .enumerate()
             .map_init(init, |s, (b, block)| body(s, b * TILE, block))
+            .collect::<Vec<_>>()
+            .into_iter()
+            .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1))
+    }
+
+    /// As [`RealFft2::column_blocks`], but `body(state, k0, chunk, block)`
+    /// works in a per-task block buffer (`chunk` is the block's part of
+    /// `spec` as it was), which is then stored into `spec` in the
+    /// *row-tiled* layout: tile `j` (columns `TILE·j..`, `nk` of them) keeps
+    /// its part `spec[TILE·j·rows..]` but row by row, `(ky, dk)` at
+    /// `TILE·j·rows + ky·nk + dk`. [`RealFft2::rows_inverse_tiled_with`]
+    /// reads that layout in runs of whole row groups, where the plain
+    /// layout makes the inverse row pass read one short run per column.
+    pub(crate) fn column_blocks_to_rows<S, I, B>(
+        &self,
+        spec: &mut [Complex<T>],
+        init: I,
+        body: B,
+    ) -> (f64, f64)
+    where
+        S: Send,
+        I: Fn() -> S + Sync + Send,
+        B: Fn(&mut S, usize, &[Complex<T>], &mut [Complex<T>]) -> (f64, f64) + Sync + Send,
+    {
+        let rows = self.rows;
+        spec.par_chunks_mut(TILE * rows)
+            .enumerate()
+            .map_init(
+                || (init(), self.block_buffer()),
+                |(s, buf), (b, chunk)| {
+                    let block = &mut buf[..chunk.len()];
+                    let sums = body(s, b * TILE, chunk, block);
+                    let nk = chunk.len() / rows;
+                    for (y, out) in chunk.chunks_exact_mut(nk).enumerate() {
+                        for (dk, o) in out.iter_mut().enumerate() {
+                            *o = block[dk * rows + y];
+                        }
+                    }
+                    sums
+                },
+            )
             .collect::<Vec<_>>()
             .into_iter()
             .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1))
@@ -514,6 +596,90 @@ impl<T: Pooled> RealFft2<T> {
         E: Fn(usize, &mut [f64], &[f64]) -> (f64, f64) + Sync + Send,
     {
         let (rows, cols, half) = (self.rows, self.cols, self.half);
+        // full row spectra of rows r0.., two rows per complex row;
+        // kx ≥ half from the Hermitian symmetry of real rows
+        let gather = |r0: usize, nrows: usize, buf: &mut [Complex<T>]| {
+            let np = nrows.div_ceil(2);
+            for kx in 0..cols {
+                let (src, conj) = if kx < half {
+                    (kx, false)
+                } else {
+                    (cols - kx, true)
+                };
+                let col = &spec[src * rows..(src + 1) * rows];
+                for q in 0..np {
+                    let ya = r0 + 2 * q;
+                    let a = col[ya];
+                    let b = if 2 * q + 1 < nrows {
+                        col[ya + 1]
+                    } else {
+                        Complex::default()
+                    };
+                    let (a, b) = if conj { (a.conj(), b.conj()) } else { (a, b) };
+                    buf[q * cols + kx] = Complex::new(a.re - b.im, a.im + b.re);
+                }
+            }
+        };
+        self.rows_inverse_core(y0, x0, nc, out, gather, emit)
+    }
+
+    /// As [`RealFft2::rows_inverse_with`], for a half spectrum in the
+    /// row-tiled layout of [`RealFft2::column_blocks_to_rows`] (the same
+    /// values in the same order, read in longer runs).
+    pub(crate) fn rows_inverse_tiled_with<E>(
+        &self,
+        spec: &[Complex<T>],
+        y0: usize,
+        x0: usize,
+        nc: usize,
+        out: &mut [f64],
+        emit: E,
+    ) -> (f64, f64)
+    where
+        E: Fn(usize, &mut [f64], &[f64]) -> (f64, f64) + Sync + Send,
+    {
+        let (rows, cols, half) = (self.rows, self.cols, self.half);
+        let gather = |r0: usize, nrows: usize, buf: &mut [Complex<T>]| {
+            for (j, tile) in spec.chunks(TILE * rows).enumerate() {
+                let nk = tile.len() / rows;
+                let run = &tile[r0 * nk..(r0 + nrows) * nk];
+                for (q, pair) in run.chunks(2 * nk).enumerate() {
+                    let (ra, rb) = pair.split_at(nk);
+                    let dst = &mut buf[q * cols..(q + 1) * cols];
+                    for (dk, &a) in ra.iter().enumerate() {
+                        let kx = j * TILE + dk;
+                        let b = rb.get(dk).copied().unwrap_or_default();
+                        dst[kx] = Complex::new(a.re - b.im, a.im + b.re);
+                        // kx' = cols − kx ≥ half from the Hermitian symmetry
+                        if kx > 0 && cols - kx >= half {
+                            let (a, b) = (a.conj(), b.conj());
+                            dst[cols - kx] = Complex::new(a.re - b.im, a.im + b.re);
+                        }
+                    }
+                }
+            }
+        };
+        self.rows_inverse_core(y0, x0, nc, out, gather, emit)
+    }
+
+    /// The inverse row pass of [`RealFft2::rows_inverse_with`] with the
+    /// spectrum read by `gather(r0, nrows, buf)`, which fills `buf` with
+    /// the full row spectra of grid rows `r0..r0 + nrows`, two rows per
+    /// complex row (`a + i·b`).
+    fn rows_inverse_core<G, E>(
+        &self,
+        y0: usize,
+        x0: usize,
+        nc: usize,
+        out: &mut [f64],
+        gather: G,
+        emit: E,
+    ) -> (f64, f64)
+    where
+        G: Fn(usize, usize, &mut [Complex<T>]) + Sync + Send,
+        E: Fn(usize, &mut [f64], &[f64]) -> (f64, f64) + Sync + Send,
+    {
+        let (rows, cols) = (self.rows, self.cols);
         if nc == 0 || out.is_empty() {
             return (0.0, 0.0);
         }
@@ -535,27 +701,7 @@ impl<T: Pooled> RealFft2<T> {
                     let nrows = chunk.len() / nc;
                     let np = nrows.div_ceil(2);
                     let buf = &mut buf[..np * cols];
-                    // full row spectra of rows r0.., two rows per complex row;
-                    // kx ≥ half from the Hermitian symmetry of real rows
-                    for kx in 0..cols {
-                        let (src, conj) = if kx < half {
-                            (kx, false)
-                        } else {
-                            (cols - kx, true)
-                        };
-                        let col = &spec[src * rows..(src + 1) * rows];
-                        for q in 0..np {
-                            let ya = r0 + 2 * q;
-                            let a = col[ya];
-                            let b = if 2 * q + 1 < nrows {
-                                col[ya + 1]
-                            } else {
-                                Complex::default()
-                            };
-                            let (a, b) = if conj { (a.conj(), b.conj()) } else { (a, b) };
-                            buf[q * cols + kx] = Complex::new(a.re - b.im, a.im + b.re);
-                        }
-                    }
+                    gather(r0, nrows, buf);
                     fft.process_with_scratch(buf, scratch);
                     let mut sums = (0.0, 0.0);
                     for (i, orow) in chunk.chunks_mut(nc).enumerate() {
@@ -706,14 +852,19 @@ impl<T: Pooled> Rfft2<T> {
             "Rfft2::inverse: spectrum length"
         );
         let plan = &self.plan;
-        plan.column_blocks(
+        plan.column_blocks_to_rows(
             spec,
             || plan.scratch(),
-            |scratch, _, block| {
+            |scratch, _, chunk, block| {
+                block.copy_from_slice(chunk);
                 plan.columns_inverse(block, scratch);
                 (0.0, 0.0)
             },
         );
-        plan.rows_inverse(spec, 0, 0, self.cols(), out);
+        plan.rows_inverse_tiled_with(spec, 0, 0, self.cols(), out, copy_row);
     }
 }
+
+#[cfg(test)]
+#[path = "real2_tests.rs"]
+mod tests;

@@ -237,10 +237,10 @@ impl<T: Pooled> Fft2<T> {
             .rows_forward(&self.all_rows, cols, &mut self.rows_buf, fill);
         let (plan, rows_buf) = (&self.plan, &self.rows_buf);
         let rows = plan.rows();
-        let sums = plan.column_blocks(
+        let sums = plan.column_blocks_to_rows(
             spec,
             || (plan.scratch(), vec![Complex::<T>::default(); TILE * rows]),
-            |(scratch, hbuf), k0, block| {
+            |(scratch, hbuf), k0, _, block| {
                 plan.columns_forward(rows_buf, k0, block, scratch);
                 let h = otf.block(plan, k0, block.len(), hbuf, scratch);
                 let s = gain(k0, block, h);
@@ -248,7 +248,7 @@ impl<T: Pooled> Fft2<T> {
                 s
             },
         );
-        let emitted = plan.rows_inverse_with(spec, 0, 0, cols, out, emit);
+        let emitted = plan.rows_inverse_tiled_with(spec, 0, 0, cols, out, emit);
         (sums, emitted, finite)
     }
 }

@@ -667,6 +667,19 @@ impl Gains<'_> {
         block: &mut [Complex<T>],
         hblock: &[Complex<T>],
     ) -> (f64, f64) {
+        match self.flat_k {
+            Some(k) => self.apply_flat(k, k0, block, hblock),
+            None => self.apply_each(k0, block, hblock),
+        }
+    }
+
+    /// [`Gains::apply`] sample by sample through [`Gains::gain`] (any prior).
+    fn apply_each<T: Pooled>(
+        &self,
+        k0: usize,
+        block: &mut [Complex<T>],
+        hblock: &[Complex<T>],
+    ) -> (f64, f64) {
         let rows = self.rows;
         let (mut num, mut den) = (0.0, 0.0);
         for (dk, (col, hcol)) in block.chunks_mut(rows).zip(hblock.chunks(rows)).enumerate() {
@@ -680,6 +693,59 @@ impl Gains<'_> {
                 *y = narrow_c(yw * gain);
                 num += w * miss * miss * y2;
                 den += w * y2;
+            }
+        }
+        (num, den)
+    }
+
+    /// [`Gains::apply`] for the flat regularisation `R = k`, with the same
+    /// operations in the same order (so the same bits), in two passes per
+    /// column: the gains and the residual terms element by element, free
+    /// of branches so that they vectorise, then the two sums in order.
+    fn apply_flat<T: Pooled>(
+        &self,
+        k: f64,
+        k0: usize,
+        block: &mut [Complex<T>],
+        hblock: &[Complex<T>],
+    ) -> (f64, f64) {
+        let rows = self.rows;
+        let (mut num, mut den) = (0.0, 0.0);
+        let (mut terms_num, mut terms_den) = (vec![0.0; rows], vec![0.0; rows]);
+        for (dk, (col, hcol)) in block.chunks_mut(rows).zip(hblock.chunks(rows)).enumerate() {
+            let kx = k0 + dk;
+            let w = self.weight(kx);
+            let dc = (kx == 0).then(|| (col[0], hcol[0]));
+            let terms = col
+                .iter_mut()
+                .zip(hcol)
+                .zip(terms_num.iter_mut().zip(&mut terms_den));
+            for ((y, h), (tn, td)) in terms {
+                let (yw, h) = (widen_c(*y), widen_c(*h));
+                let y2 = yw.norm_sqr();
+                let denom = h.norm_sqr() + k;
+                let inv = 1.0 / denom;
+                let ok = denom > 1e-300 && denom.is_finite();
+                let gain = if ok {
+                    h.conj() * inv
+                } else {
+                    Complex64::default()
+                };
+                let miss = if ok { k * inv } else { 1.0 };
+                *y = narrow_c(yw * gain);
+                *tn = w * miss * miss * y2;
+                *td = w * y2;
+            }
+            if let Some((y, h)) = dc {
+                // zero frequency: the mean restored exactly, as `Gains::gain`
+                let yw = widen_c(y);
+                let (gain, miss) = self.gain(widen_c(h), 0, 0);
+                col[0] = narrow_c(yw * gain);
+                terms_num[0] = w * miss * miss * yw.norm_sqr();
+            }
+            for (tn, td) in terms_num.iter().zip(&terms_den) {
+                num += tn;
+                den += td;
             }
         }
         (num, den)
@@ -813,5 +879,59 @@ mod tests {
             .iter()
             .fold(0.0f64, |m, v| m.max(v.abs()));
         assert!(err < 1e-12, "{err}");
+    }
+
+    #[test]
+    fn the_flat_gain_pass_equals_the_sample_by_sample_pass_to_the_bit() {
+        // a block of 5 columns at kx = 0 (with the DC sample) and one at
+        // kx = 16, with transfer values that are zero, tiny (denominator
+        // under 1e-300), huge (not finite when squared) and ordinary
+        let (rows, cols) = (37, 40);
+        let wiener = Wiener::flat(1e-3);
+        let gains = |flat_k| Gains {
+            wiener: &wiener,
+            noise_var: 0.0,
+            fitted: None,
+            signal_grid: None,
+            flat_k,
+            rows,
+            cols,
+        };
+        let mut s = 99u64;
+        let mut next = move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for (k0, nk) in [(0, 5), (16, 5)] {
+            let h: Vec<Complex64> = (0..nk * rows)
+                .map(|i| match i % 11 {
+                    0 => Complex64::default(),
+                    3 => Complex64::new(1e-160, 0.0),
+                    7 => Complex64::new(1e200, -1e200),
+                    _ => Complex64::new(next(), next()),
+                })
+                .collect();
+            let y: Vec<Complex64> = (0..nk * rows)
+                .map(|_| Complex64::new(next(), next()))
+                .collect();
+            for k in [1e-3, 0.0] {
+                let g = gains(Some(k));
+                let (mut a, mut b) = (y.clone(), y.clone());
+                let sa = g.apply_flat(k, k0, &mut a, &h);
+                let sb = g.apply_each(k0, &mut b, &h);
+                assert_eq!(
+                    (sa.0.to_bits(), sa.1.to_bits()),
+                    (sb.0.to_bits(), sb.1.to_bits())
+                );
+                for (u, v) in a.iter().zip(&b) {
+                    assert_eq!(
+                        (u.re.to_bits(), u.im.to_bits()),
+                        (v.re.to_bits(), v.im.to_bits())
+                    );
+                }
+            }
+        }
     }
 }
