@@ -14,6 +14,7 @@
 
 pub mod complex2;
 pub(crate) mod pages;
+pub(crate) mod pool;
 pub mod real2;
 
 use rustfft::num_traits::Float;

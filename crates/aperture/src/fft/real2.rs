@@ -38,11 +38,12 @@
 //!   written are `f64` in both, rounded once into the buffers and widened
 //!   once out of them, and the sums the callers take stay `f64`.
 
+pub use super::pool::{release_buffers, Pooled, WorkBuf, POOL_LIMIT_BYTES, POOL_MIN_BYTES};
 use super::{plan_in, Real};
 use num_complex::Complex;
 use rayon::prelude::*;
 use rustfft::Fft;
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::Arc;
 
 /// Columns of the half spectrum handled together by one task.
 pub(crate) const TILE: usize = 16;
@@ -50,7 +51,7 @@ pub(crate) const TILE: usize = 16;
 /// Row pairs per task of the inverse row pass.
 const PAIRS_PER_TASK: usize = 8;
 
-/// The plain row emitter of an inverse row pass (`RealFft2::rows_inverse_with`):
+/// The plain row emitter of an inverse row pass (`RealFft2::rows_inverse_tiled_with`):
 /// copies the values, no sums.
 pub(crate) fn copy_row(_: usize, out: &mut [f64], values: &[f64]) -> (f64, f64) {
     out.copy_from_slice(values);
@@ -71,143 +72,6 @@ pub(crate) fn smooth_len(n: usize) -> usize {
             return m;
         }
         m += 1;
-    }
-}
-
-/// Most bytes the buffer pool keeps between calls (256 MiB).
-pub const POOL_LIMIT_BYTES: usize = 256 << 20;
-
-/// Smallest buffer the pool keeps (1 MiB); smaller ones are left to the allocator.
-pub const POOL_MIN_BYTES: usize = 1 << 20;
-
-/// A precision of the real pipelines: [`Real`] with a buffer pool of its own.
-pub trait Pooled: Real {
-    /// The process-wide pool of complex work buffers of this precision.
-    fn pool() -> &'static Mutex<Vec<Vec<Complex<Self>>>>;
-}
-
-impl Pooled for f64 {
-    fn pool() -> &'static Mutex<Vec<Vec<Complex<f64>>>> {
-        static POOL: OnceLock<Mutex<Vec<Vec<Complex<f64>>>>> = OnceLock::new();
-        POOL.get_or_init(|| Mutex::new(Vec::new()))
-    }
-}
-
-impl Pooled for f32 {
-    fn pool() -> &'static Mutex<Vec<Vec<Complex<f32>>>> {
-        static POOL: OnceLock<Mutex<Vec<Vec<Complex<f32>>>>> = OnceLock::new();
-        POOL.get_or_init(|| Mutex::new(Vec::new()))
-    }
-}
-
-fn pool<T: Pooled>() -> &'static Mutex<Vec<Vec<Complex<T>>>> {
-    T::pool()
-}
-
-fn bytes_of<T>(v: &Vec<Complex<T>>) -> usize {
-    v.capacity() * std::mem::size_of::<Complex<T>>()
-}
-
-/// Frees the work buffers kept by the pools (see the module doc).
-pub fn release_buffers() {
-    pool::<f64>()
-        .lock()
-        .unwrap_or_else(|e| e.into_inner())
-        .clear();
-    pool::<f32>()
-        .lock()
-        .unwrap_or_else(|e| e.into_inner())
-        .clear();
-}
-
-/// A complex work buffer of `len` elements whose contents are unspecified
-/// (the caller overwrites them): the smallest pooled buffer that fits, or
-/// a new one.
-fn take_buffer<T: Pooled>(len: usize) -> Vec<Complex<T>> {
-    let found = {
-        let mut pool = pool::<T>().lock().unwrap_or_else(|e| e.into_inner());
-        let best = pool
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| b.capacity() >= len)
-            .min_by_key(|(_, b)| b.capacity())
-            .map(|(i, _)| i);
-        best.map(|i| pool.swap_remove(i))
-    };
-    match found {
-        Some(mut b) => {
-            b.resize(len, Complex::default());
-            b
-        }
-        None => {
-            // fresh memory: huge pages before the first write (see `pages`)
-            let mut b = Vec::with_capacity(len);
-            super::pages::advise_huge_pages(&b);
-            b.resize(len, Complex::default());
-            b
-        }
-    }
-}
-
-/// Gives a buffer back to the pool (or drops it: small, or over the limit).
-fn return_buffer<T: Pooled>(buf: Vec<Complex<T>>) {
-    if bytes_of(&buf) < POOL_MIN_BYTES {
-        return;
-    }
-    let mut pool = pool::<T>().lock().unwrap_or_else(|e| e.into_inner());
-    let mut total: usize = pool.iter().map(bytes_of).sum::<usize>() + bytes_of(&buf);
-    // make room by dropping the smallest buffers first
-    while total > POOL_LIMIT_BYTES && !pool.is_empty() {
-        let i = (0..pool.len())
-            .min_by_key(|&i| pool[i].capacity())
-            .unwrap_or(0);
-        total -= bytes_of(&pool[i]);
-        pool.swap_remove(i);
-    }
-    if total <= POOL_LIMIT_BYTES {
-        pool.push(buf);
-    }
-}
-
-/// A pooled complex work buffer (see the module doc); derefs to a slice.
-pub struct WorkBuf<T: Pooled = f64>(Vec<Complex<T>>);
-
-impl<T: Pooled> WorkBuf<T> {
-    /// `len` elements of unspecified contents.
-    pub(crate) fn uninit(len: usize) -> Self {
-        WorkBuf(take_buffer(len))
-    }
-
-    /// `len` zeros.
-    pub(crate) fn zeroed(len: usize) -> Self {
-        let mut b = take_buffer(len);
-        b.fill(Complex::default());
-        WorkBuf(b)
-    }
-
-    /// The buffer as an owned vector, taken out of the pool for good (for
-    /// spectra an operator keeps for its lifetime).
-    pub fn into_vec(mut self) -> Vec<Complex<T>> {
-        std::mem::take(&mut self.0)
-    }
-}
-
-impl<T: Pooled> std::ops::Deref for WorkBuf<T> {
-    type Target = [Complex<T>];
-    fn deref(&self) -> &[Complex<T>] {
-        &self.0
-    }
-}
-
-impl<T: Pooled> std::ops::DerefMut for WorkBuf<T> {
-    fn deref_mut(&mut self) -> &mut [Complex<T>] {
-        &mut self.0
-    }
-}
-
-impl<T: Pooled> Drop for WorkBuf<T> {
-    fn drop(&mut self) {
-        return_buffer(std::mem::take(&mut self.0));
     }
 }
 
@@ -564,25 +428,11 @@ impl<T: Pooled> RealFft2<T> {
             .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1))
     }
 
-    /// Inverse row pass: `spec` is a half spectrum whose columns are
-    /// already inverse-transformed along y; writes the grid window of rows
-    /// `y0..y0 + nr` and columns `x0..x0 + nc` (`nr = out.len() / nc`) into
-    /// `out`, row-major, scaled by `1/(rows·cols)`.
-    pub(crate) fn rows_inverse(
-        &self,
-        spec: &[Complex<T>],
-        y0: usize,
-        x0: usize,
-        nc: usize,
-        out: &mut [f64],
-    ) {
-        self.rows_inverse_with(spec, y0, x0, nc, out, copy_row);
-    }
-
-    /// As [`RealFft2::rows_inverse`], but each output row `i` (of `out`)
-    /// is handed to `emit(i, out_row, values)` with its scaled values,
-    /// which writes what it wants into `out_row`; returns the sum of what
-    /// `emit` returns.
+    /// The inverse row pass of [`RealFft2::rows_inverse_tiled_with`] for a
+    /// half spectrum in the plain layout (`spec[kx·rows + ky]`), reading
+    /// one short run per column: the reference the tests hold the tiled
+    /// pass to, bit for bit.
+    #[cfg(test)]
     pub(crate) fn rows_inverse_with<E>(
         &self,
         spec: &[Complex<T>],
@@ -623,9 +473,13 @@ impl<T: Pooled> RealFft2<T> {
         self.rows_inverse_core(y0, x0, nc, out, gather, emit)
     }
 
-    /// As [`RealFft2::rows_inverse_with`], for a half spectrum in the
-    /// row-tiled layout of [`RealFft2::column_blocks_to_rows`] (the same
-    /// values in the same order, read in longer runs).
+    /// Inverse row pass: `spec` is a half spectrum in the row-tiled layout
+    /// of [`RealFft2::column_blocks_to_rows`] whose columns are already
+    /// inverse-transformed along y. Each row `i` of the grid window of rows
+    /// `y0..y0 + nr` and columns `x0..x0 + nc` (`nr = out.len() / nc`),
+    /// scaled by `1/(rows·cols)`, is handed to `emit(i, out_row, values)`,
+    /// which writes what it wants into that row of `out` (row-major);
+    /// returns the sum of what `emit` returns.
     pub(crate) fn rows_inverse_tiled_with<E>(
         &self,
         spec: &[Complex<T>],
@@ -662,7 +516,7 @@ impl<T: Pooled> RealFft2<T> {
         self.rows_inverse_core(y0, x0, nc, out, gather, emit)
     }
 
-    /// The inverse row pass of [`RealFft2::rows_inverse_with`] with the
+    /// The inverse row pass of [`RealFft2::rows_inverse_tiled_with`] with the
     /// spectrum read by `gather(r0, nrows, buf)`, which fills `buf` with
     /// the full row spectra of grid rows `r0..r0 + nrows`, two rows per
     /// complex row (`a + i·b`).

@@ -28,7 +28,7 @@ use ndarray::Array2;
 /// use, in GB (10^9 bytes).
 pub const CONVOLVE_LIMIT_GB: f64 = 4.0;
 
-use fft_plan::{check_array_fast, smooth_len, Pooled, RealFft2, RowSpectra, WorkBuf};
+use fft_plan::{check_array_fast, copy_row, smooth_len, Pooled, RealFft2, RowSpectra, WorkBuf};
 use formation::Edges;
 
 /// The centred `rows × cols` part of `a` (at most `a` itself) and the
@@ -311,16 +311,18 @@ impl<T: Pooled> ConvolutionSum<T> {
         let mut out = vec![0.0; r * c];
         if self.terms > 0 {
             let plan = &self.plan;
-            plan.column_blocks(
+            // the sum left row-tiled: the next term overwrites it whole
+            plan.column_blocks_to_rows(
                 &mut self.acc,
                 || plan.scratch(),
-                |scratch, _, block| {
+                |scratch, _, chunk, block| {
+                    block.copy_from_slice(chunk);
                     plan.columns_inverse(block, scratch);
                     (0.0, 0.0)
                 },
             );
             let (oy, ox) = self.offset();
-            plan.rows_inverse(&self.acc, oy, ox, c, &mut out);
+            plan.rows_inverse_tiled_with(&self.acc, oy, ox, c, &mut out, copy_row);
         }
         self.terms = 0;
         Array2::from_shape_vec((r, c), out).expect("shape matches")

@@ -213,7 +213,7 @@ impl<T: Pooled> Fft2<T> {
 
     /// [`Fft2::filter`] with the input rows written by `fill(y, row)` and
     /// the output rows handed to `emit(y, out_row, values)` (see
-    /// `RealFft2::rows_inverse_with`), so that pointwise work before and
+    /// `RealFft2::rows_inverse_tiled_with`), so that pointwise work before and
     /// after the filter rides on the transforms' own passes. Returns the
     /// sums of `gain` and of `emit`, and whether `fill` wrote only finite
     /// samples.
