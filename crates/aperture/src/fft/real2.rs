@@ -58,6 +58,12 @@ pub(crate) fn copy_row(_: usize, out: &mut [f64], values: &[f64]) -> (f64, f64) 
     (0.0, 0.0)
 }
 
+/// `a + b` for the pairs of sums the passes return; folded over blocks
+/// collected in block order, the total does not depend on the schedule.
+fn add_pair(a: (f64, f64), b: &(f64, f64)) -> (f64, f64) {
+    (a.0 + b.0, a.1 + b.1)
+}
+
 /// Smallest length `≥ n` whose only prime factors are 2, 3 and 5 (fast FFTs).
 pub(crate) fn smooth_len(n: usize) -> usize {
     let mut m = n.max(1);
@@ -366,8 +372,7 @@ impl<T: Pooled> RealFft2<T> {
 
     /// Runs `body(scratch, k0, block)` over blocks of [`TILE`] columns of
     /// `spec` (a half spectrum) in parallel and sums what it returns, the
-    /// blocks' sums added in block order (so the total does not depend on
-    /// the thread count or on work stealing).
+    /// blocks' sums added in block order ([`add_pair`]).
     pub(crate) fn column_blocks<S, I, B>(
         &self,
         spec: &mut [Complex<T>],
@@ -383,8 +388,8 @@ impl<T: Pooled> RealFft2<T> {
             .enumerate()
             .map_init(init, |s, (b, block)| body(s, b * TILE, block))
             .collect::<Vec<_>>()
-            .into_iter()
-            .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1))
+            .iter()
+            .fold((0.0, 0.0), add_pair)
     }
 
     /// As [`RealFft2::column_blocks`], but `body(state, k0, chunk, block)`
@@ -424,8 +429,8 @@ impl<T: Pooled> RealFft2<T> {
                 },
             )
             .collect::<Vec<_>>()
-            .into_iter()
-            .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1))
+            .iter()
+            .fold((0.0, 0.0), add_pair)
     }
 
     /// The inverse row pass of [`RealFft2::rows_inverse_tiled_with`] for a
