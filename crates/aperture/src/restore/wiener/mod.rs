@@ -702,7 +702,42 @@ impl Gains<'_> {
     /// operations in the same order (so the same bits), in two passes per
     /// column: the gains and the residual terms element by element, free
     /// of branches so that they vectorise, then the two sums in order.
+    ///
+    /// The element pass is compiled twice, for the baseline x86-64 and for
+    /// AVX2 (taken when the CPU has it, as [`is_x86_feature_detected`]
+    /// reports); both round every operation the same way (no FMA is enabled),
+    /// so both give the same bits.
     fn apply_flat<T: Pooled>(
+        &self,
+        k: f64,
+        k0: usize,
+        block: &mut [Complex<T>],
+        hblock: &[Complex<T>],
+    ) -> (f64, f64) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked on the line above).
+            return unsafe { self.apply_flat_avx2(k, k0, block, hblock) };
+        }
+        self.apply_flat_in(k, k0, block, hblock)
+    }
+
+    /// [`Gains::apply_flat`] compiled with AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn apply_flat_avx2<T: Pooled>(
+        &self,
+        k: f64,
+        k0: usize,
+        block: &mut [Complex<T>],
+        hblock: &[Complex<T>],
+    ) -> (f64, f64) {
+        self.apply_flat_in(k, k0, block, hblock)
+    }
+
+    /// The body of [`Gains::apply_flat`], inlined into each of its builds.
+    #[inline(always)]
+    fn apply_flat_in<T: Pooled>(
         &self,
         k: f64,
         k0: usize,
@@ -918,19 +953,41 @@ mod tests {
                 .collect();
             for k in [1e-3, 0.0] {
                 let g = gains(Some(k));
-                let (mut a, mut b) = (y.clone(), y.clone());
-                let sa = g.apply_flat(k, k0, &mut a, &h);
+                let mut b = y.clone();
                 let sb = g.apply_each(k0, &mut b, &h);
-                assert_eq!(
-                    (sa.0.to_bits(), sa.1.to_bits()),
-                    (sb.0.to_bits(), sb.1.to_bits())
-                );
-                for (u, v) in a.iter().zip(&b) {
+                // the dispatched pass (AVX2 where the CPU has it) and the baseline build
+                let (mut a, mut p) = (y.clone(), y.clone());
+                let sa = g.apply_flat(k, k0, &mut a, &h);
+                let sp = g.apply_flat_in(k, k0, &mut p, &h);
+                for (s, out) in [(sa, &a), (sp, &p)] {
                     assert_eq!(
-                        (u.re.to_bits(), u.im.to_bits()),
-                        (v.re.to_bits(), v.im.to_bits())
+                        (s.0.to_bits(), s.1.to_bits()),
+                        (sb.0.to_bits(), sb.1.to_bits())
                     );
+                    for (u, v) in out.iter().zip(&b) {
+                        assert_eq!(
+                            (u.re.to_bits(), u.im.to_bits()),
+                            (v.re.to_bits(), v.im.to_bits())
+                        );
+                    }
                 }
+                // the same in f32 buffers (f64 arithmetic inside)
+                let narrow = |v: &[Complex64]| -> Vec<Complex<f32>> {
+                    v.iter().map(|z| narrow_c(*z)).collect()
+                };
+                let (y32, h32) = (narrow(&y), narrow(&h));
+                let (mut a32, mut b32) = (y32.clone(), y32.clone());
+                let sa32 = g.apply_flat(k, k0, &mut a32, &h32);
+                let sb32 = g.apply_each(k0, &mut b32, &h32);
+                assert_eq!(
+                    (sa32.0.to_bits(), sa32.1.to_bits()),
+                    (sb32.0.to_bits(), sb32.1.to_bits())
+                );
+                assert!(a32
+                    .iter()
+                    .zip(&b32)
+                    .all(|(u, v)| u.re.to_bits() == v.re.to_bits()
+                        && u.im.to_bits() == v.im.to_bits()));
             }
         }
     }
