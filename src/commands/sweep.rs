@@ -7,7 +7,7 @@ use crate::cli_sweep::{
 use crate::commands::edof::{progress_bar, Bar};
 use crate::output::say_line;
 use anyhow::{bail, Context, Result};
-use aperture_sweep::merge::{merge, status, table};
+use aperture_sweep::merge::{merge, points_table, status};
 use aperture_sweep::points::validate_all;
 use aperture_sweep::shard::{run as run_shard, Shard};
 use aperture_sweep::slurm::{check, scripts, submit, write_scripts, SlurmOptions};
@@ -94,27 +94,7 @@ fn status_cmd(a: &SweepStatusArgs) -> Result<()> {
 fn points_cmd(path: &Path) -> Result<()> {
     let spec = SweepSpec::load(path)?;
     let pts = validate_all(&spec)?;
-    let rows: Vec<_> = pts
-        .iter()
-        .map(|p| aperture_sweep::run_point::PointResult {
-            index: p.index,
-            seed: p.seed,
-            values: p
-                .values
-                .iter()
-                .map(|(k, v)| (k.clone(), aperture_sweep::metrics::Cell::of_toml(v)))
-                .collect(),
-            metrics: Vec::new(),
-            error: None,
-            seconds: 0.0,
-        })
-        .collect();
-    let mut t = table(&spec.keys(), &rows);
-    // no work was done: drop the seconds column
-    t.header.pop();
-    for r in &mut t.rows {
-        r.pop();
-    }
+    let t = points_table(&spec.keys(), &pts);
     print!("{}", t.csv());
     Ok(())
 }

@@ -56,6 +56,34 @@ pub fn ranges(ix: &[usize]) -> String {
     parts.join(", ")
 }
 
+/// The table of the points themselves, before any run (`aperture sweep
+/// points`): index, seed and the value of every axis `axes`, one row per
+/// point in index order; no metric and no seconds column.
+pub fn points_table(axes: &[String], points: &[crate::points::Point]) -> Table {
+    let rows: Vec<PointResult> = points
+        .iter()
+        .map(|p| PointResult {
+            index: p.index,
+            seed: p.seed,
+            values: p
+                .values
+                .iter()
+                .map(|(k, v)| (k.clone(), Cell::of_toml(v)))
+                .collect(),
+            metrics: Vec::new(),
+            error: None,
+            seconds: 0.0,
+        })
+        .collect();
+    let mut t = table(axes, &rows);
+    // no work was done: drop the seconds column
+    t.header.pop();
+    for r in &mut t.rows {
+        r.pop();
+    }
+    t
+}
+
 /// The table of the rows `rows` (one per point, any order) of a sweep
 /// with axes `axes`.
 pub fn table(axes: &[String], rows: &[PointResult]) -> Table {
@@ -206,5 +234,22 @@ mod tests {
     fn ranges_compress_runs() {
         assert_eq!(ranges(&[0, 1, 2, 3, 7, 9, 10]), "0–3, 7, 9–10");
         assert_eq!(ranges(&[]), "");
+    }
+
+    #[test]
+    fn points_tables_list_the_axes_and_seeds_in_index_order() {
+        let point = |index: usize, f: f64| crate::points::Point {
+            index,
+            values: vec![("optics.f_number".into(), toml::Value::Float(f))],
+            seed: 10 + index as u64,
+        };
+        let t = points_table(&["optics.f_number".into()], &[point(1, 4.0), point(0, 2.0)]);
+        assert_eq!(t.header, ["index", "optics.f_number", "seed"]);
+        assert_eq!(t.rows.len(), 2);
+        assert!(
+            t.csv().starts_with("index,optics.f_number,seed\n0,"),
+            "{}",
+            t.csv()
+        );
     }
 }
