@@ -18,12 +18,10 @@ pub fn run(a: &CharacteriseArgs) -> Result<()> {
     };
     let res = characterise(&spec)?;
     ensure_dir(&a.out)?;
-    let mut sv = String::from("index,singular_value,relative\n");
-    let s0 = res.singular_values[0];
-    for (i, v) in res.singular_values.iter().enumerate() {
-        sv.push_str(&format!("{i},{v:.10e},{:.10e}\n", v / s0));
-    }
-    write_text(&a.out.join("singular_values.csv"), &sv)?;
+    write_text(
+        &a.out.join("singular_values.csv"),
+        &res.singular_values_csv(),
+    )?;
     aperture_io::images::write_npy_f64(&a.out.join("H.npy"), &res.h)?;
     for (name, img) in [("object.png", &res.object), ("tsvd.png", &res.tsvd_image)] {
         aperture_io::images::write_png(

@@ -113,6 +113,20 @@ pub struct CharacteriseResult {
     pub conventions: &'static str,
 }
 
+impl CharacteriseResult {
+    /// `singular_values.csv`: `index,singular_value,relative`, one row per
+    /// singular value of H (descending), `relative` = σᵢ/σ₀, both in
+    /// exponent form with 10 decimals.
+    pub fn singular_values_csv(&self) -> String {
+        let mut sv = String::from("index,singular_value,relative\n");
+        let s0 = self.singular_values.first().copied().unwrap_or(1.0);
+        for (i, v) in self.singular_values.iter().enumerate() {
+            sv.push_str(&format!("{i},{v:.10e},{:.10e}\n", v / s0));
+        }
+        sv
+    }
+}
+
 /// Builds H, its SVD and the reconstructions of the noisy measurement of the test object.
 ///
 /// # Errors
