@@ -4,7 +4,7 @@
 //! → the file sets (`aperture_report::cassi_files`, everything built and
 //! checked before the first file is written) → a printed summary.
 
-use anyhow::{bail, Result};
+use anyhow::Result;
 use aperture_cassi::recon::{Method, Settings};
 use aperture_cassi::tv::TvPrecision;
 use aperture_cassi::Cube;
@@ -13,7 +13,7 @@ use aperture_io::cassi_files::{read_acquisition, read_design_masks, read_rgb};
 use aperture_io::cube::{parse_bands_arg, read_cube_opts, CubeFormat, ReadOptions};
 use aperture_report::cassi_files::{CompareFiles, ReconstructionFiles, SimulationFiles};
 use aperture_workflows::cassi;
-use aperture_workflows::cassi::compare::{compare, CompareSpec};
+use aperture_workflows::cassi::compare::{compare_design, CompareSpec};
 use clap::{Args, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
@@ -321,13 +321,6 @@ fn compare_cmd(a: &CompareArgs) -> Result<()> {
     let design = aperture_io::cassi::load(&a.design)?;
     let cube = load_cube(&design, &a.source, &a.bands_nm, &a.mat_var)?;
     let user = read_design_masks(&design)?;
-    let (rows, cols, bands) = cube.dim();
-    design.check_cube("cube", rows, cols, bands)?;
-    let masks = cassi::design_masks(&design, rows, cols, bands, user.as_deref())?;
-    let op = cassi::operator(&design, rows, cols, bands, masks)?;
-    if a.iterations == 0 {
-        bail!("invalid --iterations = 0: give at least 1");
-    }
     let spec = CompareSpec {
         light_e: a.light_e.clone(),
         read_noise_e: a.read_noise_e.clone(),
@@ -335,7 +328,7 @@ fn compare_cmd(a: &CompareArgs) -> Result<()> {
         seed: 7,
         bits: 16,
     };
-    let result = compare(&op, &cube, &spec)?;
+    let result = compare_design(&design, &cube, user.as_deref(), &spec)?;
     let files = CompareFiles::new(&result)?;
     files.write(&a.out)?;
     if a.json {

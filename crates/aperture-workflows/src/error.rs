@@ -20,6 +20,18 @@ pub enum WorkflowError {
         /// The accepted range, or how to fix it.
         fix: String,
     },
+    /// A flag's text refused, in a full sentence that names the flag, the
+    /// value and the fix (for flags whose messages do not follow the
+    /// `invalid FIELD = VALUE: FIX` shape of [`WorkflowError::InvalidSpec`]).
+    #[error("{message}")]
+    InvalidInput {
+        /// The flag, as the user wrote it (`--fixed-pattern`).
+        field: String,
+        /// The text given.
+        value: String,
+        /// The sentence shown.
+        message: String,
+    },
     /// A depth map pixel outside the rule of
     /// [`aperture::imaging::depth::DepthMap`] (`> 0`, `+∞` = the sky).
     #[error("{field}: pixel (row {row}, column {column}) is {value}; depths are object distances in metres, > 0; use inf for the sky (a point at infinity: zero parallax, no defocus)")]
@@ -33,6 +45,10 @@ pub enum WorkflowError {
         /// The value found.
         value: f64,
     },
+    /// A design or a file that does not fit the run (e.g. a cube whose
+    /// bands or width do not fit a CASSI design), as the I/O crate reports it.
+    #[error(transparent)]
+    Io(#[from] aperture_io::IoError),
     /// An error of a lens prescription or its trace.
     #[error(transparent)]
     Lens(#[from] aperture_lens::LensError),

@@ -156,6 +156,30 @@ fn scores(x: &Planes, truth: &Planes) -> WorkflowResult<ArchScore> {
     })
 }
 
+/// Runs the comparison for a CASSI `design` on `cube`: checks that the cube
+/// fits the design, builds the snapshot's masks (the design's, or the
+/// user's `user_masks`) and operator, then [`compare`]s.
+///
+/// # Errors
+/// [`WorkflowError::Io`] for a cube that does not fit the design;
+/// [`WorkflowError::InvalidSpec`] for `iterations` = 0 (`--iterations`);
+/// as [`super::design_masks`], [`super::operator`] and [`compare`].
+pub fn compare_design(
+    design: &aperture_io::cassi::CassiDesign,
+    cube: &Cube,
+    user_masks: Option<&[Array2<f64>]>,
+    spec: &CompareSpec,
+) -> WorkflowResult<CompareResult> {
+    let (rows, cols, bands) = cube.dim();
+    design.check_cube("cube", rows, cols, bands)?;
+    let masks = super::design_masks(design, rows, cols, bands, user_masks)?;
+    let op = super::operator(design, rows, cols, bands, masks)?;
+    if spec.iterations == 0 {
+        return Err(WorkflowError::invalid("--iterations", 0, "give at least 1"));
+    }
+    compare(&op, cube, spec)
+}
+
 /// Runs the comparison of `op` (the snapshot) on `cube`.
 ///
 /// # Errors
