@@ -50,6 +50,24 @@ pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     write_with(path, |w| w.write_all(bytes).map_err(|e| e.to_string()))
 }
 
+/// Removes the files `names` of `dir` that exist: outputs of an earlier
+/// run that this run does not write, so that they cannot pass for its own.
+///
+/// # Errors
+/// [`IoError::Remove`] naming the first file that exists but cannot be removed.
+pub fn remove_stale(dir: &Path, names: &[&str]) -> Result<(), IoError> {
+    for name in names {
+        let p = dir.join(name);
+        if p.exists() {
+            std::fs::remove_file(&p).map_err(|e| IoError::Remove {
+                path: p.display().to_string(),
+                reason: e.to_string(),
+            })?;
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -226,6 +226,12 @@ impl CassiDesign {
     }
 }
 
+/// True when `text` holds a `[cassi]` table (a CASSI design, as
+/// [`crate::lens::is_lens_design`] tells a lens design).
+pub fn is_cassi_design(text: &str) -> bool {
+    text.lines().any(|l| l.trim() == "[cassi]")
+}
+
 /// Reads and validates a CASSI design file.
 ///
 /// # Errors
@@ -275,6 +281,25 @@ pub fn parse(text: &str, default_name: &str, base: &Path) -> Result<CassiDesign,
                 ));
             }
             Err(problems)
+        }
+    }
+}
+
+#[cfg(test)]
+mod kind_tests {
+    use super::is_cassi_design;
+
+    #[test]
+    fn only_cassi_designs_are_told_cassi() {
+        let read = |name: &str| {
+            let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../../examples")
+                .join(name);
+            std::fs::read_to_string(p).unwrap()
+        };
+        assert!(is_cassi_design(&read("cassi.toml")));
+        for other in ["clear_f2.toml", "cooke_triplet.toml", "tombo.toml"] {
+            assert!(!is_cassi_design(&read(other)), "{other}");
         }
     }
 }

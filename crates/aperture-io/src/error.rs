@@ -223,6 +223,59 @@ pub enum IoError {
         /// Why.
         reason: String,
     },
+    /// A stale output of an earlier run could not be removed.
+    #[error("cannot remove the stale {path}: {reason}")]
+    Remove {
+        /// The file.
+        path: String,
+        /// Why.
+        reason: String,
+    },
+    /// An input named by a flag (a file, or the flag's own text) that is
+    /// read but refused: a missing column, a count that does not match, a
+    /// value out of range. The message names the flag, the value and the fix.
+    #[error("{message}")]
+    Input {
+        /// The flag or argument, as the user wrote it (`--shifts`, `FRAMES`).
+        field: String,
+        /// The value refused (a path, a cell, the flag's text).
+        value: String,
+        /// The full sentence: the flag, the value and the fix.
+        message: String,
+    },
+    /// An error of reading one input, with what was being read in front
+    /// (`--flat-field: the gain map: cannot read …`). The cause is part of
+    /// the text, so printing the error alone shows everything.
+    #[error("{what}: {cause}")]
+    While {
+        /// What was being read, e.g. `--truth scene.png`.
+        what: String,
+        /// The error met.
+        cause: Box<IoError>,
+    },
+}
+
+impl IoError {
+    /// Shorthand for [`IoError::Input`].
+    pub fn input(
+        field: impl Into<String>,
+        value: impl std::fmt::Display,
+        message: impl Into<String>,
+    ) -> Self {
+        IoError::Input {
+            field: field.into(),
+            value: value.to_string(),
+            message: message.into(),
+        }
+    }
+
+    /// This error with `what` was being read in front (see [`IoError::While`]).
+    pub fn while_reading(self, what: impl Into<String>) -> Self {
+        IoError::While {
+            what: what.into(),
+            cause: Box::new(self),
+        }
+    }
 }
 
 /// A number as the errors print it: plainly between 1e-4 and 1e15 (and 0),

@@ -19,7 +19,9 @@ pub mod images;
 pub mod lens;
 pub mod lightfield;
 pub mod multiaperture;
+pub mod scene;
 mod schema;
+pub mod superres;
 
 pub use error::{Diagnostic, DiagnosticKind, IoError};
 pub mod cassi_files;

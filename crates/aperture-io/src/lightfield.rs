@@ -6,7 +6,7 @@
 //! as a colour PNG with its colour bar.
 
 use crate::error::IoError;
-use crate::images::read_gray;
+use crate::images::read_gray_or_npy;
 use ndarray::{Array2, Array3};
 use std::path::{Path, PathBuf};
 
@@ -29,11 +29,24 @@ pub fn frame_paths(args: &[PathBuf]) -> Result<Vec<PathBuf>, IoError> {
         return Ok(args.to_vec());
     }
     let dir = &args[0];
-    let entries = std::fs::read_dir(dir).map_err(|e| IoError::Read {
+    let v = list_frames(dir).map_err(|e| IoError::Read {
         path: dir.display().to_string(),
         reason: e.to_string(),
     })?;
-    let mut v: Vec<PathBuf> = entries
+    if v.is_empty() {
+        return Err(IoError::Read {
+            path: dir.display().to_string(),
+            reason: "no frame*.png/.tif/.tiff/.npy files in the folder".into(),
+        });
+    }
+    Ok(v)
+}
+
+/// The `frame*.png/.tif/.tiff/.npy` files of `dir` (names compared without
+/// case), sorted by name; empty when there is none. Shared by the light-field
+/// and the superresolution readers, which word their errors differently.
+pub(crate) fn list_frames(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             let name = p
@@ -44,21 +57,7 @@ pub fn frame_paths(args: &[PathBuf]) -> Result<Vec<PathBuf>, IoError> {
         })
         .collect();
     v.sort();
-    if v.is_empty() {
-        return Err(IoError::Read {
-            path: dir.display().to_string(),
-            reason: "no frame*.png/.tif/.tiff/.npy files in the folder".into(),
-        });
-    }
     Ok(v)
-}
-
-fn read_one(p: &Path) -> Result<Array2<f64>, IoError> {
-    if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("npy")) {
-        crate::arrays::read_npy2(p)
-    } else {
-        read_gray(p)
-    }
 }
 
 /// Reads the frames (one channel each) and checks they share one size.
@@ -69,7 +68,7 @@ fn read_one(p: &Path) -> Result<Array2<f64>, IoError> {
 pub fn read_frames(paths: &[PathBuf]) -> Result<Vec<Array2<f64>>, IoError> {
     let mut frames: Vec<Array2<f64>> = Vec::with_capacity(paths.len());
     for p in paths {
-        let f = read_one(p)?;
+        let f = read_gray_or_npy(p)?;
         if let Some(first) = frames.first() {
             if f.dim() != first.dim() {
                 return Err(IoError::Read {

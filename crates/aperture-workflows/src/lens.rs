@@ -288,6 +288,24 @@ fn sampling_of(spec: &LensSpec) -> Sampling {
     }
 }
 
+/// The warnings of a prescription before any ray is traced: those of its
+/// aperture at first order `fo` ([`aperture_warnings`]), then the glass
+/// index warnings of each wavelength, in the lens's wavelength order (not
+/// deduplicated; `aperture validate` lists them as they come).
+pub fn prescription_warnings(
+    lens: &aperture_lens::prescription::Lens,
+    fo: &FirstOrder,
+) -> Vec<String> {
+    let mut warnings: Vec<String> = aperture_warnings(lens, fo)
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+    for w in &lens.wavelengths_nm {
+        warnings.extend(lens.indices(*w).1.iter().map(ToString::to_string));
+    }
+    warnings
+}
+
 /// Traces a lens design: see the module docs.
 ///
 /// # Errors
@@ -299,13 +317,7 @@ pub fn run(spec: &LensSpec) -> WorkflowResult<LensResult> {
     let lens = &spec.design.lens;
     let lam = lens.primary_wavelength_nm;
     let fo = first_order(lens, lam)?;
-    let mut warnings: Vec<String> = aperture_warnings(lens, &fo)
-        .iter()
-        .map(ToString::to_string)
-        .collect();
-    for w in &lens.wavelengths_nm {
-        warnings.extend(lens.indices(*w).1.iter().map(ToString::to_string));
-    }
+    let mut warnings = prescription_warnings(lens, &fo);
     warnings.dedup();
     let pupil = sampling_of(spec).points();
     let mut spots = Vec::new();

@@ -91,6 +91,19 @@ impl Default for LensPupilSpec {
     }
 }
 
+impl LensPupilSpec {
+    /// The pupil of `--field-deg` and `--opd-samples` (either may be absent)
+    /// at the default padding, as `psf`, `through-focus` and the report
+    /// build it.
+    pub fn of_flags(field_deg: Option<f64>, opd_samples: Option<usize>) -> Self {
+        LensPupilSpec {
+            field_deg,
+            opd_samples,
+            ..Default::default()
+        }
+    }
+}
+
 /// The field angle of `spec` for `lens`, checked.
 fn field_of(d: &LensDesign, spec: &LensPupilSpec) -> WorkflowResult<f64> {
     let f = spec.field_deg.unwrap_or(d.lens.field_angles_deg[0]);
@@ -294,6 +307,34 @@ fn system_of(fo: &FirstOrder, wavelength_nm: f64, map: &OpdMap, padding: f64) ->
 /// too steep for the pupil sampling.
 pub fn imaging_design(d: &LensDesign, spec: &LensPupilSpec) -> WorkflowResult<Design> {
     imaging_design_for_defocus(d, spec, 0.0)
+}
+
+/// The imaging design of a lens file for the report: at its first field
+/// angle and primary wavelength, the OPD sampling chosen automatically, and
+/// the lens file's `[edof]` as the design's (it drives the report's EDOF
+/// search on the traced lens). `file` names the lens file in errors.
+///
+/// # Errors
+/// [`WorkflowError::InvalidInput`] (field `lens`) when no OPD sampling
+/// resolves the wavefront: the report has no `--opd-samples` to name, so
+/// the message names the file and `aperture lens`, which traces it without
+/// a PSF; else as [`imaging_design`].
+pub fn report_design(lens: &LensDesign, file: &str) -> WorkflowResult<Design> {
+    let mut d = imaging_design(lens, &LensPupilSpec::default()).map_err(|e| match e {
+        WorkflowError::InvalidSpec { field, fix, .. } if field == "--opd-samples" => {
+            WorkflowError::InvalidInput {
+                field: "lens".into(),
+                value: file.into(),
+                message: format!(
+                    "invalid lens design {file}: {fix}. The report's PSF, MTF and EDOF sections need a \
+                     diffraction PSF; `aperture lens {file}` traces its rays without one"
+                ),
+            }
+        }
+        e => e,
+    })?;
+    d.edof = lens.edof.clone();
+    Ok(d)
 }
 
 /// As [`imaging_design`], with the OPD sampling resolving an extra defocus

@@ -6,7 +6,7 @@
 
 use crate::design_summary::DesignSummary;
 use crate::table::{header, sig, CsvRow};
-use crate::WorkflowResult;
+use crate::{WorkflowError, WorkflowResult};
 use aperture::analytic::J1_FIRST_ZERO;
 use aperture::memory;
 use aperture::otf::{interpolate, mtf_of_psf_in, Mtf};
@@ -236,5 +236,74 @@ pub fn psf_result(design: &Design, psf: Psf) -> PsfResult {
         mtf,
         summary,
         mtf_rows,
+    }
+}
+
+/// A loaded design with the `--precision` override (`f64` or `f32`) applied:
+/// an imaging design takes it as its FFT precision (its `[sampling]
+/// precision` otherwise); a traced lens runs in f64 and refuses it.
+/// `None` leaves the design as loaded.
+///
+/// # Errors
+/// [`WorkflowError::InvalidInput`] naming `--precision` for another name,
+/// or for any override of a lens design.
+pub fn with_precision(
+    design: aperture_io::lens::ImagingOrLens,
+    precision: Option<&str>,
+) -> WorkflowResult<aperture_io::lens::ImagingOrLens> {
+    use aperture_io::lens::ImagingOrLens;
+    let Some(name) = precision else {
+        return Ok(design);
+    };
+    let refuse = |message: String| WorkflowError::InvalidInput {
+        field: "--precision".into(),
+        value: name.into(),
+        message,
+    };
+    match design {
+        ImagingOrLens::Imaging(mut d) => {
+            d.system.sampling.precision = aperture::fft::Precision::parse(name).ok_or_else(|| {
+                refuse(format!("invalid --precision {name}: use --precision f64 (default) or --precision f32"))
+            })?;
+            Ok(ImagingOrLens::Imaging(d))
+        }
+        ImagingOrLens::Lens(_) => Err(refuse(
+            "--precision is for imaging designs ([optics] + [pupil]); a lens design ([lens]) runs in f64: drop --precision".into(),
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use aperture_io::lens::{load_imaging_or_lens, ImagingOrLens};
+
+    fn example(name: &str) -> ImagingOrLens {
+        let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../examples")
+            .join(name);
+        load_imaging_or_lens(&p).unwrap()
+    }
+
+    #[test]
+    fn precision_overrides_imaging_designs_only() {
+        let ImagingOrLens::Imaging(d) =
+            with_precision(example("clear_f2.toml"), Some("f32")).unwrap()
+        else {
+            panic!("an imaging design stays one");
+        };
+        assert_eq!(d.system.sampling.precision, aperture::fft::Precision::F32);
+        let m = with_precision(example("clear_f2.toml"), Some("f16"))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            m,
+            "invalid --precision f16: use --precision f64 (default) or --precision f32"
+        );
+        let m = with_precision(example("cooke_triplet.toml"), Some("f64"))
+            .unwrap_err()
+            .to_string();
+        assert!(m.starts_with("--precision is for imaging designs"), "{m}");
+        assert!(with_precision(example("cooke_triplet.toml"), None).is_ok());
     }
 }

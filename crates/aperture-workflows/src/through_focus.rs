@@ -24,6 +24,41 @@ pub struct Range {
     pub count: usize,
 }
 
+impl Range {
+    /// Parses `START:STOP:COUNT` (spaces allowed around each part) for the
+    /// flag `flag`: START and STOP finite, COUNT from 1 to 10 000.
+    ///
+    /// # Errors
+    /// [`WorkflowError::InvalidSpec`] naming the flag, the text and the
+    /// expected form (with the parser's reason for a part that is not a number).
+    pub fn parse(flag: &str, s: &str) -> WorkflowResult<Range> {
+        let bad = |fix: String| WorkflowError::invalid(flag, s, fix);
+        let form = format!("expected START:STOP:COUNT, e.g. {flag} -2:2:41");
+        let [start, stop, count] = s.split(':').collect::<Vec<_>>()[..] else {
+            return Err(bad(form));
+        };
+        let start: f64 = start
+            .trim()
+            .parse()
+            .map_err(|e| bad(format!("{form}: {e}")))?;
+        let stop: f64 = stop
+            .trim()
+            .parse()
+            .map_err(|e| bad(format!("{form}: {e}")))?;
+        let count: usize = count
+            .trim()
+            .parse()
+            .map_err(|e| bad(format!("{form}: {e}")))?;
+        if !start.is_finite() || !stop.is_finite() {
+            return Err(bad("START and STOP must be finite".into()));
+        }
+        if count == 0 || count > 10_000 {
+            return Err(bad("COUNT must be between 1 and 10000".into()));
+        }
+        Ok(Range { start, stop, count })
+    }
+}
+
 /// The defocus planes, as given by the user.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Planes {
@@ -213,4 +248,40 @@ pub fn result_of(design: &Design, tf: ThroughFocus) -> ThroughFocusResult {
         warnings: tf.warnings.clone(),
     };
     ThroughFocusResult { tf, summary, rows }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plane_ranges_are_parsed_and_checked() {
+        let r = Range::parse("--w20", " -2 : 2 : 41 ").unwrap();
+        assert_eq!(
+            r,
+            Range {
+                start: -2.0,
+                stop: 2.0,
+                count: 41
+            }
+        );
+        for (bad, says) in [
+            ("-2:2", "expected START:STOP:COUNT, e.g. --w20 -2:2:41"),
+            ("-2:2:41:1", "expected START:STOP:COUNT, e.g. --w20 -2:2:41"),
+            (
+                "a:2:41",
+                "expected START:STOP:COUNT, e.g. --w20 -2:2:41: invalid float literal",
+            ),
+            (
+                "0:2:x",
+                "expected START:STOP:COUNT, e.g. --w20 -2:2:41: invalid digit found in string",
+            ),
+            ("0:inf:3", "START and STOP must be finite"),
+            ("0:2:0", "COUNT must be between 1 and 10000"),
+            ("0:2:10001", "COUNT must be between 1 and 10000"),
+        ] {
+            let m = Range::parse("--w20", bad).unwrap_err().to_string();
+            assert_eq!(m, format!("invalid --w20 = {bad}: {says}"));
+        }
+    }
 }

@@ -86,6 +86,19 @@ pub enum TomographyMethod {
     Tv,
 }
 
+impl TomographyMethod {
+    /// The method's name as `--method` and `summary.json` spell it (`fbp`, `sart`, …).
+    pub fn name(self) -> &'static str {
+        match self {
+            TomographyMethod::Fbp => "fbp",
+            TomographyMethod::Sart => "sart",
+            TomographyMethod::Sirt => "sirt",
+            TomographyMethod::Cgls => "cgls",
+            TomographyMethod::Tv => "tv",
+        }
+    }
+}
+
 impl From<TomographyMethod> for Method {
     fn from(m: TomographyMethod) -> Self {
         match m {
@@ -114,6 +127,19 @@ pub enum FbpFilter {
     Hamming,
     /// Ramp × Hann window.
     Hann,
+}
+
+impl FbpFilter {
+    /// The filter's name as `--filter` and `summary.json` spell it (`ramp`, `shepp-logan`, …).
+    pub fn name(self) -> &'static str {
+        match self {
+            FbpFilter::Ramp => "ramp",
+            FbpFilter::SheppLogan => "shepp-logan",
+            FbpFilter::Cosine => "cosine",
+            FbpFilter::Hamming => "hamming",
+            FbpFilter::Hann => "hann",
+        }
+    }
 }
 
 impl From<FbpFilter> for Filter {
@@ -228,6 +254,17 @@ pub struct ReconstructResult {
     pub seconds: f64,
 }
 
+impl ReconstructResult {
+    /// The method as printed: `fbp/<filter>` for filtered backprojection
+    /// (e.g. `fbp/shepp-logan`), else the method's name (`sart`).
+    pub fn method_label(&self) -> String {
+        match (self.method, self.filter) {
+            (TomographyMethod::Fbp, Some(f)) => format!("fbp/{}", f.name()),
+            (m, _) => m.name().to_string(),
+        }
+    }
+}
+
 /// Reconstructs `spec.sinogram` and scores it against `spec.truth`.
 ///
 /// # Errors
@@ -280,6 +317,18 @@ pub fn reconstruct(spec: &ReconstructSpec) -> WorkflowResult<ReconstructResult> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn names_are_the_serialised_names() {
+        use TomographyMethod::*;
+        for m in [Fbp, Sart, Sirt, Cgls, Tv] {
+            assert_eq!(serde_json::to_value(m).unwrap(), m.name());
+        }
+        use FbpFilter::*;
+        for f in [Ramp, SheppLogan, Cosine, Hamming, Hann] {
+            assert_eq!(serde_json::to_value(f).unwrap(), f.name());
+        }
+    }
 
     #[test]
     fn angle_grids_are_parsed_and_checked() {

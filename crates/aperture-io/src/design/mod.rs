@@ -13,6 +13,7 @@ pub mod any;
 mod check;
 pub mod edit;
 mod phase;
+pub mod template;
 
 use crate::arrays::read_npy2;
 use crate::error::{Diagnostic, IoError, Num};

@@ -56,6 +56,33 @@ pub enum ColorMode {
     PerChannel,
 }
 
+/// The names [`ColorMode::from_name`] accepts, in the order the help lists them.
+pub const COLOR_MODE_NAMES: [&str; 5] = ["luminance", "red", "green", "blue", "per-channel"];
+
+impl ColorMode {
+    /// The mode of a `--color` name: `luminance`, `red`, `green`, `blue` or
+    /// `per-channel` (see [`COLOR_MODE_NAMES`]).
+    ///
+    /// # Errors
+    /// [`IoError::Input`] naming `--color`, the name given and the accepted names.
+    pub fn from_name(name: &str) -> Result<ColorMode, IoError> {
+        Ok(match name {
+            "luminance" => ColorMode::Luminance,
+            "red" => ColorMode::Channel(0),
+            "green" => ColorMode::Channel(1),
+            "blue" => ColorMode::Channel(2),
+            "per-channel" => ColorMode::PerChannel,
+            other => {
+                return Err(IoError::input(
+                    "--color",
+                    other,
+                    format!("--color {other}: use one of {COLOR_MODE_NAMES:?}"),
+                ))
+            }
+        })
+    }
+}
+
 /// The container a file was read from (detected from its first bytes).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FileFormat {
@@ -234,6 +261,67 @@ pub fn read_image(path: &Path, mode: ColorMode) -> Result<LoadedImage, IoError> 
 /// As [`read_image`].
 pub fn read_gray(path: &Path) -> Result<Array2<f64>, IoError> {
     read_image(path, ColorMode::Luminance)?.into_single()
+}
+
+/// One channel of an image for a command that works on one (`command`
+/// names it in the error): `mode` must not be [`ColorMode::PerChannel`].
+///
+/// # Errors
+/// [`IoError::Input`] for [`ColorMode::PerChannel`] (naming `--color` and
+/// the command); else as [`read_image`] and [`LoadedImage::into_single`].
+pub fn read_channel(path: &Path, mode: ColorMode, command: &str) -> Result<Array2<f64>, IoError> {
+    if mode == ColorMode::PerChannel {
+        return Err(IoError::input(
+            "--color",
+            "per-channel",
+            format!("--color per-channel is not supported by `{command}`: choose luminance, red, green or blue"),
+        ));
+    }
+    read_image(path, mode)?.into_single()
+}
+
+/// Reads one 2D plane: a `.npy` file (by its extension, any case) as a 2D
+/// float64/float32 array, as stored; any other file as a grayscale image
+/// ([`read_gray`]).
+///
+/// # Errors
+/// As [`crate::arrays::read_npy2`] or [`read_gray`].
+pub fn read_gray_or_npy(path: &Path) -> Result<Array2<f64>, IoError> {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("npy"))
+    {
+        crate::arrays::read_npy2(path)
+    } else {
+        read_gray(path)
+    }
+}
+
+/// [`read_gray_or_npy`] for the input `flag` (a flag or argument name such
+/// as `--truth` or `SINOGRAM`), which heads any error with the path.
+///
+/// # Errors
+/// [`IoError::While`] (`FLAG PATH: …`) around the error of
+/// [`read_gray_or_npy`].
+pub fn read_plane(flag: &str, path: &Path) -> Result<Array2<f64>, IoError> {
+    read_gray_or_npy(path).map_err(|e| e.while_reading(format!("{flag} {}", path.display())))
+}
+
+/// The range `[lo, hi]` a preview PNG of `planes` maps onto its codes:
+/// their smallest and largest value (NaN ignored), or `[lo, lo + 1]` when
+/// the planes are constant, so that a flat image still writes.
+pub fn preview_range<'a>(planes: impl IntoIterator<Item = &'a Array2<f64>>) -> (f64, f64) {
+    let (lo, hi) = planes
+        .into_iter()
+        .flat_map(|p| p.iter())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    if hi > lo {
+        (lo, hi)
+    } else {
+        (lo, lo + 1.0)
+    }
 }
 
 /// As [`read_gray`] for the bytes of a file already in memory (e.g. an

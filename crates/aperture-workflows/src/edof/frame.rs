@@ -54,6 +54,16 @@ pub fn distances_uniform_in_diopters(near_m: f64, far_m: f64, count: usize) -> V
         .collect()
 }
 
+/// The pitch of the study's pixels on the image plane (m): `λ·N0/q`, with
+/// `q` the pixels per `λ·N0` of [`study_pixels`] (the grid a generated
+/// target is drawn on).
+///
+/// # Errors
+/// As [`study_pixels`].
+pub fn study_sample_m(sys: &System) -> WorkflowResult<f64> {
+    Ok(sys.spectrum.reference_m * sys.f_number / study_pixels(sys)?.0)
+}
+
 /// The study's pixels: with a `[detector]`, box pixels of its pitch and
 /// fill factor, i.e. `λ·N0/pitch` pixels per `λ·N0` (the `[sampling]`
 /// padding then only matters to the other commands); without one, point

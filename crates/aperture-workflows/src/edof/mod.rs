@@ -29,11 +29,11 @@ mod summary;
 
 pub use crate::table::file_safe;
 pub use candidates::{Candidate, Parameters};
-pub use frame::{distances_uniform_in_diopters, study_pixels, Frame};
+pub use frame::{distances_uniform_in_diopters, study_pixels, study_sample_m, Frame};
 pub use kinds::CandidateKind;
 pub use optics::{LensOptics, LensWavefront, StudyOptics, LENS_MAP_SAMPLES};
 pub use regimes::RegimeRow;
-pub use scene::{check_scene, Target};
+pub use scene::{check_scene, crop_depth, crop_scene, study_settings, Target};
 pub use search::SearchRow;
 pub use ser::sig;
 pub use summary::{

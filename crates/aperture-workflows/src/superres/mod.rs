@@ -18,8 +18,8 @@ pub(crate) mod ser;
 pub use comparison::{compare_methods, MethodComparison, MethodScore};
 pub use forward_model::{ForwardModel, ForwardModelSource, RecordedModel, Source};
 pub use result::{
-    NoiseEstimateSummary, OpticsSummary, RegisteredFrame, RegistrationSummary, Scores,
-    SuperresResult,
+    NoiseEstimateSummary, OpticsSummary, RegisteredFrame, RegistrationSummary, RunSummary, Scores,
+    SuperresResult, ESTIMATED_NOISE,
 };
 
 use crate::error::{WorkflowError, WorkflowResult};

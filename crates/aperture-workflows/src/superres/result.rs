@@ -9,6 +9,60 @@ use aperture::superres::NoiseEstimate;
 use ndarray::Array2;
 use serde::Serialize;
 
+/// Where the noise σ came from when `--sigma` is not given.
+pub const ESTIMATED_NOISE: &str = "estimated from the frames (aperture::superres::estimate_noise): the mean noise eigenvalue of the frames' covariance across frames (Wax–Kailath MDL), or the Haar-diagonal MAD over the blocks without structure when that is lower or the only one; see noise_estimate";
+
+/// `summary.json` of `superres`: the run's result (flattened) with the
+/// command's own fields: the frame files, the flags as given (`color`, any
+/// value that serialises as the flag's name) and where the noise, the
+/// shifts and the forward model came from.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunSummary<'a, C> {
+    /// The frame files, in frame order.
+    pub frames: Vec<String>,
+    /// The result.
+    #[serde(flatten)]
+    pub result: &'a SuperresResult,
+    /// `--sigma`, or how it was estimated ([`ESTIMATED_NOISE`]).
+    pub noise_sigma_source: &'static str,
+    /// `--color` as given.
+    pub color: C,
+    /// `--flat-field` as given.
+    pub flat_field: Option<&'a str>,
+    /// `file` (`--shifts`) or `registration`.
+    pub shifts_source: &'static str,
+    /// Where each part of the forward model came from.
+    pub forward_model_source: super::ForwardModelSource,
+}
+
+impl<'a, C> RunSummary<'a, C> {
+    /// The summary of `result`, run on the frame files `frames`; `sigma_given`
+    /// and `shifts_given` say whether `--sigma` and `--shifts` were passed.
+    pub fn new(
+        frames: &[std::path::PathBuf],
+        result: &'a SuperresResult,
+        sigma_given: bool,
+        shifts_given: bool,
+        color: C,
+        flat_field: Option<&'a str>,
+        forward_model_source: super::ForwardModelSource,
+    ) -> Self {
+        RunSummary {
+            frames: frames.iter().map(|p| p.display().to_string()).collect(),
+            result,
+            noise_sigma_source: if sigma_given {
+                "--sigma"
+            } else {
+                ESTIMATED_NOISE
+            },
+            color,
+            flat_field,
+            shifts_source: if shifts_given { "file" } else { "registration" },
+            forward_model_source,
+        }
+    }
+}
+
 /// What a superresolution run produced.
 #[derive(Debug, Clone, Serialize)]
 pub struct SuperresResult {

@@ -33,6 +33,46 @@ pub struct FixedPatternSpec {
     pub offset_std: f64,
 }
 
+impl FixedPatternSpec {
+    /// Parses `--fixed-pattern GAIN_STD,OFFSET_STD`: two finite numbers ≥ 0
+    /// separated by a comma (spaces allowed), the gain std as a fraction of
+    /// 1 and the offset std in full-scale units; 0 turns that part off.
+    ///
+    /// # Errors
+    /// [`WorkflowError::InvalidInput`] naming `--fixed-pattern`, the text and
+    /// the fix, for anything else.
+    pub fn parse(text: &str) -> WorkflowResult<FixedPatternSpec> {
+        let bad = |message: String| WorkflowError::InvalidInput {
+            field: "--fixed-pattern".into(),
+            value: text.into(),
+            message,
+        };
+        let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+        let [g, o] = parts[..] else {
+            return Err(bad(format!(
+                "--fixed-pattern {text}: give two numbers GAIN_STD,OFFSET_STD, e.g. --fixed-pattern 0.01,0.002 (gain std as a fraction, offset std in full-scale units)"
+            )));
+        };
+        let num = |name: &str, s: &str| -> WorkflowResult<f64> {
+            let v: f64 = s.parse().map_err(|_| {
+                bad(format!(
+                    "--fixed-pattern {text}: {name} = {s:?} is not a number; give GAIN_STD,OFFSET_STD, e.g. 0.01,0.002"
+                ))
+            })?;
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(bad(format!(
+                    "--fixed-pattern {text}: {name} = {v} must be a finite standard deviation ≥ 0, e.g. 0.01,0.002 (0 turns that part off)"
+                )));
+            }
+            Ok(v)
+        };
+        Ok(FixedPatternSpec {
+            gain_std: num("GAIN_STD", g)?,
+            offset_std: num("OFFSET_STD", o)?,
+        })
+    }
+}
+
 /// What to capture.
 #[derive(Debug, Clone)]
 pub struct SimulateSpec<'a> {
@@ -94,6 +134,37 @@ impl FlatFieldFiles {
         layout: "float64, shape (frames, rows, columns): gain[k] and offset[k] are frame k's maps",
         correction: "x = (frame_k − offset[k]) / gain[k]",
     };
+}
+
+/// `summary.json` of `multiaperture simulate`: the capture's numbers
+/// (flattened) with the command's own fields: the design's name, where the
+/// scene was cropped, the frame format as given (any value that serialises
+/// as the flag's name), the samples clamped by that format, the warnings.
+#[derive(Debug, Clone, Serialize)]
+pub struct CaptureRunSummary<'a, F> {
+    /// The design's name.
+    pub design: &'a str,
+    /// The capture's numbers.
+    #[serde(flatten)]
+    pub capture: &'a CaptureSummary,
+    /// Where the scene was cropped.
+    pub scene_crop: SceneCrop,
+    /// `--format` as given.
+    pub frame_format: F,
+    /// Frame samples outside [0, 1] (clamped by an integer format).
+    pub samples_clamped_to_0_1: usize,
+    /// The capture's warnings.
+    pub warnings: &'a [Warning],
+}
+
+/// Where the scene was cropped: the scene file and the offset (row,
+/// column) of the crop's first pixel in it.
+#[derive(Debug, Clone, Serialize)]
+pub struct SceneCrop {
+    /// The scene file, as given.
+    pub source: String,
+    /// `[row, column]` of the crop's first pixel.
+    pub offset: [usize; 2],
 }
 
 /// The numbers of the capture (the library's part of `summary.json`).
@@ -313,4 +384,45 @@ pub fn simulate(spec: &SimulateSpec<'_>) -> WorkflowResult<Capture> {
         summary,
         warnings,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fixed_pattern_flag_parses_two_non_negative_numbers() {
+        let s = FixedPatternSpec::parse("0.01, 0.002").unwrap();
+        assert_eq!((s.gain_std, s.offset_std), (0.01, 0.002));
+        let off = FixedPatternSpec::parse("0,0").unwrap();
+        assert_eq!((off.gain_std, off.offset_std), (0.0, 0.0));
+        for (bad, says) in [
+            ("0.01", "give two numbers GAIN_STD,OFFSET_STD"),
+            ("0.01,0.002,1", "give two numbers GAIN_STD,OFFSET_STD"),
+            ("", "give two numbers GAIN_STD,OFFSET_STD"),
+            (
+                "-0.01,0",
+                "GAIN_STD = -0.01 must be a finite standard deviation ≥ 0",
+            ),
+            (
+                "0,-1e-3",
+                "OFFSET_STD = -0.001 must be a finite standard deviation ≥ 0",
+            ),
+            ("nan,0", "GAIN_STD = NaN must be"),
+            ("0,inf", "OFFSET_STD = inf must be"),
+            ("a,b", "GAIN_STD = \"a\" is not a number"),
+        ] {
+            let e = FixedPatternSpec::parse(bad).unwrap_err();
+            assert!(
+                matches!(&e, WorkflowError::InvalidInput { field, value, .. } if field == "--fixed-pattern" && value == bad),
+                "{bad}: {e:?}"
+            );
+            let m = e.to_string();
+            assert!(
+                m.starts_with(&format!("--fixed-pattern {bad}: ")),
+                "{bad}: {m}"
+            );
+            assert!(m.contains(says), "{bad}: {m}");
+        }
+    }
 }

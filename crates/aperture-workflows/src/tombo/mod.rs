@@ -9,8 +9,8 @@ pub mod capture;
 pub mod depth;
 
 pub use capture::{
-    fixed_pattern_seed, simulate, Capture, CaptureSummary, DepthSpec, FixedPatternSpec,
-    FixedPatternSummary, FlatFieldFiles, SimulateSpec,
+    fixed_pattern_seed, simulate, Capture, CaptureRunSummary, CaptureSummary, DepthSpec,
+    FixedPatternSpec, FixedPatternSummary, FlatFieldFiles, SceneCrop, SimulateSpec,
 };
 pub use depth::{depth_map, DepthSummary, LensletGeometry, Warning, PARALLAX_SPREAD_LIMIT_PX};
 
