@@ -5,15 +5,16 @@
 
 use crate::cli::EdofArgs;
 use crate::output::{ensure_dir, sig, write_json, write_text};
-use anyhow::{bail, Result};
-use aperture::imaging::centre_crop;
+use anyhow::Result;
 use aperture::imaging::depth::DepthMap;
 use aperture_io::edof::EdofSettings;
 use aperture_io::images::{write_png16, ColorMode};
 use aperture_io::lens::ImagingOrLens;
 use aperture_workflows::edof::{
-    check_scene, study_pixels, EdofSpec, EdofStudy, EdofSummary, Target,
+    crop_depth, crop_scene, study_sample_m, study_settings, EdofSpec, EdofStudy, EdofSummary,
+    Target,
 };
+use aperture_workflows::psf::with_precision;
 use aperture_workflows::Progress;
 use ndarray::Array2;
 use std::path::Path;
@@ -40,19 +41,9 @@ fn scene_and_source_dim(
     color: ColorMode,
 ) -> Result<(Array2<f64>, (usize, usize))> {
     if let Some(path) = &settings.scene {
-        let img = crate::color::read_one(path, color, "edof")?;
-        let (r, c) = img.dim();
-        let side = settings.scene_size.unwrap_or(r.min(c));
-        if side > r || side > c {
-            bail!(
-                "edof.scene_size = {side} is larger than the scene {} ({r}×{c}); use at most {}",
-                path.display(),
-                r.min(c)
-            );
-        }
-        let (crop, _) = centre_crop(&img, side, side);
-        check_scene(&crop, &path.display().to_string())?;
-        return Ok((crop, (r, c)));
+        let img = aperture_io::images::read_channel(path, color, "edof")?;
+        let crop = crop_scene(&img, settings.scene_size, &path.display().to_string())?;
+        return Ok((crop, img.dim()));
     }
     let target: Target = settings.target.parse()?;
     let t = target.render(settings.scene_size.unwrap_or(256), sample_m)?;
@@ -69,75 +60,37 @@ pub fn load_scene(settings: &EdofSettings, sample_m: f64, color: ColorMode) -> R
 /// and cropped as the scene was.
 fn load_depth(path: &Path, full: (usize, usize), scene: &Array2<f64>) -> Result<DepthMap> {
     let z = aperture_io::arrays::read_npy2(path)?;
-    if z.dim() != full {
-        bail!(
-            "--depth {}: shape {:?} does not match the scene's {:?}; give one depth (m) per scene pixel",
-            path.display(),
-            z.dim(),
-            full
-        );
-    }
-    let (crop, _) = centre_crop(&z, scene.nrows(), scene.ncols());
-    Ok(DepthMap::new("--depth", crop)?)
+    Ok(crop_depth(
+        &z,
+        &path.display().to_string(),
+        full,
+        scene.dim(),
+    )?)
 }
 
-/// Writes a measured/restored image pair `images/<base>_{measured,restored}.png`.
-fn write_pair(
-    img: &Path,
-    base: &str,
-    measured: &Array2<f64>,
-    restored: &Array2<f64>,
-) -> Result<()> {
-    write_png16(
-        &img.join(format!("{base}_measured.png")),
-        measured,
-        0.0,
-        1.0,
-    )?;
-    write_png16(
-        &img.join(format!("{base}_restored.png")),
-        restored,
-        0.0,
-        1.0,
-    )?;
-    Ok(())
-}
-
-/// Writes the study's files into `out`.
+/// Writes the study's files into `out`: the tables, `images/` (the scene
+/// and the image pairs of [`EdofStudy::image_pairs`]) and `summary.json`.
 pub fn write_outputs(out: &Path, r: &EdofStudy, summary: &serde_json::Value) -> Result<()> {
     ensure_dir(out)?;
-    // with a depth map, edof.csv scores each layer of the scene over its own pixels
-    let planar = r.quality_csv();
-    let edof = match r.depth_quality_csv() {
-        Some(t) => {
-            write_text(&out.join("edof_planar.csv"), &planar)?;
-            t
-        }
-        None => planar,
-    };
-    write_text(&out.join("edof.csv"), &edof)?;
-    write_text(&out.join("regimes.csv"), &r.regimes_csv())?;
-    write_text(&out.join("optimisation.csv"), &r.search_csv())?;
+    for (name, text) in r.csv_files() {
+        write_text(&out.join(name), &text)?;
+    }
     let img = out.join("images");
     ensure_dir(&img)?;
     write_png16(&img.join("scene.png"), &r.frame.scene, 0.0, 1.0)?;
-    for (c, sc) in r.candidates.iter().zip(&r.scored) {
-        // the worst distance and the two ends of the range
-        let worst = sc
-            .iter()
-            .enumerate()
-            .min_by(|a, b| a.1.row.psnr_db.total_cmp(&b.1.row.psnr_db))
-            .map_or(0, |x| x.0);
-        let mut picks = vec![("near", 0), ("far", sc.len() - 1), ("worst", worst)];
-        picks.dedup_by_key(|p| p.1);
-        for (tag, k) in picks {
-            let base = format!("{}_{tag}", c.name);
-            write_pair(&img, &base, &sc[k].measured, &sc[k].restored)?;
-        }
-    }
-    for (c, d) in r.candidates.iter().zip(r.depth_scores.iter().flatten()) {
-        let base = format!("{}_depth_scene", c.name);
-        write_pair(&img, &base, &d.measured, &d.restored)?;
+    for (base, measured, restored) in r.image_pairs() {
+        write_png16(
+            &img.join(format!("{base}_measured.png")),
+            measured,
+            0.0,
+            1.0,
+        )?;
+        write_png16(
+            &img.join(format!("{base}_restored.png")),
+            restored,
+            0.0,
+            1.0,
+        )?;
     }
     write_json(&out.join("summary.json"), summary)?;
     Ok(())
@@ -190,27 +143,14 @@ pub(crate) fn progress_bar(quiet: bool) -> indicatif::ProgressBar {
 /// `aperture edof`.
 pub fn run(a: &EdofArgs, quiet: bool) -> Result<()> {
     // a lens prescription is the study's clear lens (aperture_workflows::edof::StudyOptics)
-    let (design, lens) = match aperture_io::lens::load_imaging_or_lens(&a.design)? {
-        ImagingOrLens::Imaging(mut d) => {
-            super::through_focus::apply_precision(&mut d.system, a.precision.as_deref())?;
-            (*d, None)
-        }
-        ImagingOrLens::Lens(_) if a.precision.is_some() => {
-            super::through_focus::lens_precision_unsupported()?
-        }
+    let loaded = aperture_io::lens::load_imaging_or_lens(&a.design)?;
+    let (design, lens) = match with_precision(loaded, a.precision.as_deref())? {
+        ImagingOrLens::Imaging(d) => (*d, None),
         ImagingOrLens::Lens(l) => (aperture_workflows::edof::lens_camera_design(&l)?, Some(*l)),
     };
-    let mut settings = design.edof.clone().unwrap_or_default();
-    if let Some(p) = &a.scene {
-        settings.scene = Some(p.clone());
-    }
-    if let Some(t) = a.target {
-        settings.scene = None;
-        settings.target = t.as_str().into();
-    }
-    let sys = &design.system;
-    let sample_m = sys.spectrum.reference_m * sys.f_number / study_pixels(sys)?.0;
-    let color = crate::color::mode(&a.color)?;
+    let settings = study_settings(design.edof.as_ref(), a.scene.as_deref(), a.target);
+    let sample_m = study_sample_m(&design.system)?;
+    let color = ColorMode::from_name(&a.color)?;
     let (scene, full) = scene_and_source_dim(&settings, sample_m, color)?;
     let depth = match &a.depth {
         Some(p) => Some(load_depth(p, full, &scene)?),

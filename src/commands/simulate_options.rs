@@ -7,34 +7,16 @@
 
 use crate::cli::{FrameFormat, SimulateArgs};
 use crate::output::{ensure_dir, write_json, write_text};
-use anyhow::{bail, Context, Result};
+use anyhow::Result;
+use aperture_io::lightfield::write_stack;
+use aperture_io::scene::{read_depth_npy, read_unit_scene};
+use aperture_io::superres::shifts_csv;
 use aperture_workflows::tombo::{
-    depth_map, simulate, Capture, CaptureSummary, DepthSpec, FixedPatternSpec, FlatFieldFiles,
-    LensletGeometry, SimulateSpec, Warning,
+    depth_map, simulate, Capture, CaptureRunSummary, CaptureSummary, DepthSpec, FixedPatternSpec,
+    FlatFieldFiles, LensletGeometry, SceneCrop, SimulateSpec, Warning,
 };
-use ndarray::{Array2, Array3};
-use serde::Serialize;
+use ndarray::Array2;
 use std::path::Path;
-
-/// `summary.json` of `multiaperture simulate`: the capture's numbers with
-/// the command's own fields.
-#[derive(Serialize)]
-struct Summary<'a> {
-    design: &'a str,
-    #[serde(flatten)]
-    capture: &'a CaptureSummary,
-    scene_crop: SceneCrop,
-    frame_format: FrameFormat,
-    samples_clamped_to_0_1: usize,
-    warnings: &'a [Warning],
-}
-
-/// Where the scene was cropped.
-#[derive(Serialize)]
-struct SceneCrop {
-    source: String,
-    offset: [usize; 2],
-}
 
 fn write_frame(path: &Path, a: &Array2<f64>, format: FrameFormat) -> Result<()> {
     match format {
@@ -52,21 +34,6 @@ fn write_frame(path: &Path, a: &Array2<f64>, format: FrameFormat) -> Result<()> 
     Ok(())
 }
 
-/// The scene of `--scene`, checked to lie in [0, 1].
-fn read_scene(a: &SimulateArgs) -> Result<Array2<f64>> {
-    let scene = crate::color::read_one(&a.scene, a.color.mode(), "multiaperture simulate")?;
-    if let Some(((i, j), v)) = scene
-        .indexed_iter()
-        .find(|(_, v)| !(0.0..=1.0).contains(*v))
-    {
-        bail!(
-            "--scene {}: pixel ({i}, {j}) = {v} is outside [0, 1]; scale the scene to [0, 1]",
-            a.scene.display()
-        );
-    }
-    Ok(scene)
-}
-
 /// Reads `--depth` (a 2D float `.npy` of object distances in metres) and
 /// checks it against the one depth rule: `> 0`, `inf` = the sky. (Before,
 /// `simulate` refused `inf`; the EDOF study and the capture now share the
@@ -77,18 +44,7 @@ fn read_depth(
     design: &Path,
 ) -> Result<DepthSpec> {
     let geometry = LensletGeometry::of(d, &design.display().to_string())?;
-    if !path.is_file() {
-        bail!(
-            "--depth {}: no such file; give the path of a .npy depth map (2D float, object distances in metres, one per scene pixel)",
-            path.display()
-        );
-    }
-    let z = aperture_io::arrays::read_npy2(path).with_context(|| {
-        format!(
-            "--depth {}: give a 2D float64/float32 .npy array of object distances in metres, one per scene pixel (numpy: np.save(\"depth.npy\", z.astype(np.float64)))",
-            path.display()
-        )
-    })?;
+    let z = read_depth_npy(path)?;
     let file = path.display().to_string();
     Ok(DepthSpec {
         map: depth_map(&format!("--depth {file}"), z)?,
@@ -105,15 +61,15 @@ fn write_capture(a: &SimulateArgs, cap: &Capture) -> Result<usize> {
         FrameFormat::Png16 => "png",
     };
     ensure_dir(&a.out)?;
-    let mut shifts_csv = String::from("frame,file,dx_px,dy_px\n");
+    let mut names = Vec::new();
     let mut clamped = 0usize;
-    for (k, (f, sh)) in cap.frames.iter().zip(&cap.shifts).enumerate() {
+    for (k, (f, _)) in cap.frames.iter().zip(&cap.shifts).enumerate() {
         let name = format!("frame_{k:02}.{ext}");
         clamped += f.iter().filter(|v| !(0.0..=1.0).contains(*v)).count();
         write_frame(&a.out.join(&name), f, a.format)?;
-        shifts_csv.push_str(&format!("{k},{name},{:.9},{:.9}\n", sh.dx_px, sh.dy_px));
+        names.push(name);
     }
-    write_text(&a.out.join("shifts.csv"), &shifts_csv)?;
+    write_text(&a.out.join("shifts.csv"), &shifts_csv(&names, &cap.shifts))?;
     aperture_io::images::write_png(
         &a.out.join("truth.png"),
         &cap.truth,
@@ -123,8 +79,8 @@ fn write_capture(a: &SimulateArgs, cap: &Capture) -> Result<usize> {
     )?;
     aperture_io::images::write_tiff_f32(&a.out.join("truth.tiff"), &cap.truth)?;
     if let (Some(p), true) = (&cap.fixed_pattern, a.write_flat_field) {
-        aperture_io::arrays::write_npy3(&a.out.join("gain.npy"), &stack(&p.gain))?;
-        aperture_io::arrays::write_npy3(&a.out.join("offset.npy"), &stack(&p.offset))?;
+        write_stack(&a.out.join("gain.npy"), &p.gain)?;
+        write_stack(&a.out.join("offset.npy"), &p.offset)?;
     }
     Ok(if a.format == FrameFormat::Tiff32 {
         0
@@ -178,14 +134,14 @@ pub fn simulate_cmd(a: &SimulateArgs) -> Result<()> {
     let fixed_pattern = a
         .fixed_pattern
         .as_deref()
-        .map(parse_fixed_pattern)
+        .map(FixedPatternSpec::parse)
         .transpose()?;
     let d = aperture_io::multiaperture::load(&a.design)?;
     let depth = match &a.depth {
         Some(p) => Some(read_depth(p, &d, &a.design)?),
         None => None,
     };
-    let scene = read_scene(a)?;
+    let scene = read_unit_scene(&a.scene, a.color.mode(), "multiaperture simulate")?;
     let mut cap = simulate(&SimulateSpec {
         design: &d,
         scene,
@@ -200,7 +156,7 @@ pub fn simulate_cmd(a: &SimulateArgs) -> Result<()> {
     if clamped > 0 && cap.fixed_pattern.is_some() {
         cap.warnings.push(Warning::Clamped { samples: clamped });
     }
-    let summary = serde_json::to_value(Summary {
+    let summary = serde_json::to_value(CaptureRunSummary {
         design: &d.name,
         capture: &cap.summary,
         scene_crop: SceneCrop {
@@ -221,76 +177,4 @@ pub fn simulate_cmd(a: &SimulateArgs) -> Result<()> {
         print_capture(a, d.snr_db, &cap.summary);
     }
     Ok(())
-}
-
-/// Parses `--fixed-pattern`.
-///
-/// # Errors
-/// Anything but two finite numbers ≥ 0 separated by a comma.
-fn parse_fixed_pattern(text: &str) -> Result<FixedPatternSpec> {
-    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-    let [g, o] = parts[..] else {
-        bail!(
-            "--fixed-pattern {text}: give two numbers GAIN_STD,OFFSET_STD, e.g. --fixed-pattern 0.01,0.002 (gain std as a fraction, offset std in full-scale units)"
-        );
-    };
-    let num = |name: &str, s: &str| -> Result<f64> {
-        let v: f64 = s.parse().map_err(|_| {
-            anyhow::anyhow!(
-                "--fixed-pattern {text}: {name} = {s:?} is not a number; give GAIN_STD,OFFSET_STD, e.g. 0.01,0.002"
-            )
-        })?;
-        if !(v.is_finite() && v >= 0.0) {
-            bail!(
-                "--fixed-pattern {text}: {name} = {v} must be a finite standard deviation ≥ 0, e.g. 0.01,0.002 (0 turns that part off)"
-            );
-        }
-        Ok(v)
-    };
-    Ok(FixedPatternSpec {
-        gain_std: num("GAIN_STD", g)?,
-        offset_std: num("OFFSET_STD", o)?,
-    })
-}
-
-/// The maps stacked as `(frames, rows, columns)` (numpy: `gain[k]` is frame k's map).
-fn stack(maps: &[Array2<f64>]) -> Array3<f64> {
-    let (k, (r, c)) = (maps.len(), maps.first().map_or((0, 0), |m| m.dim()));
-    Array3::from_shape_fn((k, r, c), |(f, i, j)| maps[f][[i, j]])
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn fixed_pattern_flag_parses_two_non_negative_numbers() {
-        let s = parse_fixed_pattern("0.01, 0.002").unwrap();
-        assert_eq!((s.gain_std, s.offset_std), (0.01, 0.002));
-        for bad in [
-            "0.01",
-            "0.01,0.002,1",
-            "-0.01,0",
-            "0,-1e-3",
-            "nan,0",
-            "0,inf",
-            "a,b",
-            "",
-        ] {
-            let e = parse_fixed_pattern(bad).unwrap_err().to_string();
-            assert!(e.starts_with("--fixed-pattern"), "{bad}: {e}");
-        }
-    }
-
-    #[test]
-    fn stacking_keeps_frame_order() {
-        let maps = vec![
-            Array2::from_elem((2, 3), 1.0),
-            Array2::from_elem((2, 3), 2.0),
-        ];
-        let s = stack(&maps);
-        assert_eq!(s.dim(), (2, 2, 3));
-        assert_eq!(s[[1, 1, 2]], 2.0);
-        assert_eq!(s[[0, 0, 0]], 1.0);
-    }
 }
