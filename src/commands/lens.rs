@@ -31,7 +31,7 @@ pub fn run(a: &LensArgs) -> Result<()> {
         }
         None => {
             // no PSF this run: an earlier run's files must not pass for this one's
-            remove_stale(&a.out, &["psf.npy", "mtf.csv"])?;
+            aperture_io::atomic::remove_stale(&a.out, &["psf.npy", "mtf.csv"])?;
             ""
         }
     };
@@ -86,18 +86,6 @@ pub fn run(a: &LensArgs) -> Result<()> {
     Ok(())
 }
 
-/// Removes the `names` in `dir` that exist.
-fn remove_stale(dir: &std::path::Path, names: &[&str]) -> Result<()> {
-    for name in names {
-        let p = dir.join(name);
-        if p.exists() {
-            std::fs::remove_file(&p)
-                .map_err(|e| anyhow::anyhow!("cannot remove the stale {}: {e}", p.display()))?;
-        }
-    }
-    Ok(())
-}
-
 pub fn scale(a: &LensScaleArgs) -> Result<()> {
     let design = aperture_io::lens::load(&a.design)?;
     let r = aperture_workflows::lens_scale::run(&LensScaleSpec {
@@ -146,16 +134,4 @@ pub fn scale(a: &LensScaleArgs) -> Result<()> {
         None => crate::say!("exponent: fewer than two crossovers"),
     }
     Ok(())
-}
-
-/// How `psf`, `through-focus` and `report` turn a lens design into a pupil.
-pub(super) fn lens_pupil(
-    field_deg: Option<f64>,
-    opd_samples: Option<usize>,
-) -> aperture_workflows::lens_imaging::LensPupilSpec {
-    aperture_workflows::lens_imaging::LensPupilSpec {
-        field_deg,
-        opd_samples,
-        ..Default::default()
-    }
 }

@@ -6,7 +6,7 @@
 use crate::output::{ensure_dir, write_json};
 use anyhow::{Context, Result};
 use aperture_io::arrays::write_npy2;
-use aperture_io::images::{write_npy_f64, write_png, IntDepth};
+use aperture_io::images::{preview_range, write_npy_f64, write_png, IntDepth};
 use aperture_io::lightfield::{frame_paths, read_frames, write_depth_png, write_stack};
 use aperture_workflows::lightfield::{
     depth, depth_search, lenslet_array, reconstruct, refocus, DepthRange, DepthSpec, LensletArray,
@@ -137,20 +137,6 @@ fn load(i: &LightfieldInputs) -> Result<(LensletArray, Vec<Array2<f64>>)> {
     Ok((array, read_frames(&frame_paths(&i.frames)?)?))
 }
 
-fn min_max(planes: &[Array2<f64>]) -> (f64, f64) {
-    let (lo, hi) = planes
-        .iter()
-        .flat_map(|p| p.iter())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-            (lo.min(v), hi.max(v))
-        });
-    if hi > lo {
-        (lo, hi)
-    } else {
-        (lo, lo + 1.0)
-    }
-}
-
 fn finish(out: &Path, json: bool, summary: &serde_json::Value, line: String) -> Result<()> {
     write_json(&out.join("summary.json"), summary)?;
     if json {
@@ -173,7 +159,7 @@ fn refocus_cmd(a: &RefocusArgs) -> Result<()> {
     let out = &a.inputs.out;
     ensure_dir(out)?;
     write_stack(&out.join("stack.npy"), &res.stack)?;
-    let (lo, hi) = min_max(&res.stack);
+    let (lo, hi) = preview_range(&res.stack);
     for (k, p) in res.stack.iter().enumerate() {
         write_png(
             &out.join(format!("refocus_{k:02}.png")),

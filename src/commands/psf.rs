@@ -7,28 +7,26 @@ use crate::output::{ensure_dir, write_json, write_text};
 use anyhow::Result;
 use aperture_io::lens::ImagingOrLens;
 use aperture_workflows::lens_imaging::lens_psf;
-use aperture_workflows::psf::{psf, PsfSpec};
+use aperture_workflows::psf::{psf, with_precision, PsfSpec};
 
 pub fn run(a: &PsfArgs, max_memory_gb: f64) -> Result<()> {
-    let (name, r) = match aperture_io::lens::load_imaging_or_lens(&a.design)? {
-        ImagingOrLens::Imaging(mut design) => {
-            super::through_focus::apply_precision(&mut design.system, a.precision.as_deref())?;
-            (
-                design.name.clone(),
-                psf(&PsfSpec {
-                    design: *design,
-                    max_memory_gb,
-                })?,
-            )
-        }
-        ImagingOrLens::Lens(_) if a.precision.is_some() => {
-            super::through_focus::lens_precision_unsupported()?
-        }
+    let loaded = aperture_io::lens::load_imaging_or_lens(&a.design)?;
+    let (name, r) = match with_precision(loaded, a.precision.as_deref())? {
+        ImagingOrLens::Imaging(design) => (
+            design.name.clone(),
+            psf(&PsfSpec {
+                design: *design,
+                max_memory_gb,
+            })?,
+        ),
         ImagingOrLens::Lens(lens) => (
             lens.name.clone(),
             lens_psf(
                 &lens,
-                &super::lens::lens_pupil(a.field_deg, a.opd_samples),
+                &aperture_workflows::lens_imaging::LensPupilSpec::of_flags(
+                    a.field_deg,
+                    a.opd_samples,
+                ),
                 max_memory_gb,
             )?,
         ),

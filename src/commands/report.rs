@@ -11,6 +11,7 @@ use aperture_io::lens::LensDesign;
 use aperture_io::multiaperture::MultiapertureDesign;
 use aperture_report::build::EdofScene;
 use aperture_report::{build_report, ReportSpec};
+use aperture_workflows::lens_imaging::report_design;
 use aperture_workflows::Progress;
 use indicatif::ProgressBar;
 
@@ -39,11 +40,6 @@ impl Progress for Bar {
 /// Imaging designs, lenslet arrays and the traced lenses (each also among the imaging designs).
 type Loaded = (Vec<Design>, Vec<MultiapertureDesign>, Vec<LensDesign>);
 
-/// Whether a design file is a CASSI design (a `[cassi]` table).
-fn is_cassi_design(text: &str) -> bool {
-    text.lines().any(|l| l.trim() == "[cassi]")
-}
-
 /// Splits the CASSI designs (`[cassi]`) off the paths; they gain the
 /// report's spectral section, the other files are loaded by [`load`].
 fn split_cassi(
@@ -54,11 +50,8 @@ fn split_cassi(
 )> {
     let (mut rest, mut cassi) = (Vec::new(), Vec::new());
     for p in paths {
-        let text = std::fs::read_to_string(p).map_err(|e| aperture_io::IoError::Read {
-            path: p.display().to_string(),
-            reason: e.to_string(),
-        })?;
-        if is_cassi_design(&text) {
+        let (text, _, _) = aperture_io::design::read_text(p)?;
+        if aperture_io::cassi::is_cassi_design(&text) {
             cassi.push(aperture_io::cassi::load(p)?);
         } else {
             rest.push(p.clone());
@@ -70,21 +63,12 @@ fn split_cassi(
 fn load(paths: &[std::path::PathBuf]) -> Result<Loaded> {
     let (mut designs, mut arrays, mut lenses) = (Vec::new(), Vec::new(), Vec::new());
     for p in paths {
-        let text = std::fs::read_to_string(p).map_err(|e| aperture_io::IoError::Read {
-            path: p.display().to_string(),
-            reason: e.to_string(),
-        })?;
-        if text.lines().any(|l| l.trim() == "[multiaperture]") {
+        let (text, _, _) = aperture_io::design::read_text(p)?;
+        if aperture_io::design::any::is_multiaperture(&text) {
             arrays.push(aperture_io::multiaperture::load(p)?);
         } else if aperture_io::lens::is_lens_design(&text) {
             let lens = aperture_io::lens::load(p)?;
-            let mut d = aperture_workflows::lens_imaging::imaging_design(
-                &lens,
-                &super::lens::lens_pupil(None, None),
-            )
-            .map_err(|e| lens_without_psf(p, e))?;
-            // the lens file's [edof] drives the report's EDOF search on the traced lens
-            d.edof = lens.edof.clone();
+            let d = report_design(&lens, &p.display().to_string())?;
             designs.push(d);
             lenses.push(lens);
         } else {
@@ -92,25 +76,6 @@ fn load(paths: &[std::path::PathBuf]) -> Result<Loaded> {
         }
     }
     Ok((designs, arrays, lenses))
-}
-
-/// A lens whose wavefront the automatic OPD sampling cannot resolve: the
-/// report has no `--opd-samples` to name, so the error names the file and
-/// the command that still traces it.
-fn lens_without_psf(path: &std::path::Path, e: aperture_workflows::WorkflowError) -> anyhow::Error {
-    match e {
-        aperture_workflows::WorkflowError::InvalidSpec { field, fix, .. }
-            if field == "--opd-samples" =>
-        {
-            anyhow::anyhow!(
-                "invalid lens design {}: {fix}. The report's PSF, MTF and EDOF sections need a \
-                 diffraction PSF; `aperture lens {}` traces its rays without one",
-                path.display(),
-                path.display()
-            )
-        }
-        e => e.into(),
-    }
 }
 
 /// The scene of the EDOF search section when the first design's `[edof]`
@@ -186,26 +151,5 @@ fn print_timings(starts: &[(String, std::time::Instant)]) {
     for (k, (name, t)) in starts.iter().enumerate() {
         let next = starts.get(k + 1).map_or(end, |s| s.1);
         eprintln!("{:8.2}  {name}", next.duration_since(*t).as_secs_f64());
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::is_cassi_design;
-
-    #[test]
-    fn only_cassi_designs_gain_the_spectral_section() {
-        let read = |name: &str| {
-            std::fs::read_to_string(
-                std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                    .join("examples")
-                    .join(name),
-            )
-            .unwrap()
-        };
-        assert!(is_cassi_design(&read("cassi.toml")));
-        for other in ["clear_f2.toml", "cooke_triplet.toml", "tombo.toml"] {
-            assert!(!is_cassi_design(&read(other)), "{other}");
-        }
     }
 }

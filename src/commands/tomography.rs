@@ -5,14 +5,15 @@
 //! bad input writes nothing.
 
 use crate::output::{ensure_dir, write_json};
-use anyhow::{Context, Result};
-use aperture_io::images::{read_gray, write_npy_f64, write_png, write_tiff_f32, IntDepth};
+use anyhow::Result;
+use aperture_io::images::{
+    preview_range, read_plane, write_npy_f64, write_png, write_tiff_f32, IntDepth,
+};
 use aperture_workflows::tomography::{
     radon, reconstruct, AngleGrid, FbpFilter, RadonSpec, ReconstructSpec, TomographyMethod,
 };
 use clap::{Args, Subcommand};
-use ndarray::Array2;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// `aperture tomography`.
 #[derive(Debug, Subcommand)]
@@ -81,33 +82,6 @@ pub struct ReconstructArgs {
     pub json: bool,
 }
 
-/// Reads a 2D array from a .npy file or a grayscale image.
-fn read_array(flag: &str, path: &Path) -> Result<Array2<f64>> {
-    let is_npy = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("npy"));
-    let a = if is_npy {
-        aperture_io::arrays::read_npy2(path)
-    } else {
-        read_gray(path)
-    };
-    a.with_context(|| format!("{flag} {}", path.display()))
-}
-
-/// Writes `image` as 16-bit PNG over `[lo, hi]` (a constant image over `[lo, lo + 1]`).
-fn write_preview(path: &Path, image: &Array2<f64>, lo: f64, hi: f64) -> Result<()> {
-    let hi = if hi > lo { hi } else { lo + 1.0 };
-    write_png(path, image, IntDepth::Sixteen, lo, hi)?;
-    Ok(())
-}
-
-fn min_max(a: &Array2<f64>) -> (f64, f64) {
-    a.iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-            (lo.min(v), hi.max(v))
-        })
-}
-
 /// Runs `aperture tomography …`.
 pub fn run(cmd: &TomographyCommand) -> Result<()> {
     match cmd {
@@ -118,7 +92,7 @@ pub fn run(cmd: &TomographyCommand) -> Result<()> {
 
 fn radon_cmd(a: &RadonArgs) -> Result<()> {
     let angles = AngleGrid::parse("--angles-deg", &a.angles_deg)?;
-    let image = read_array("IMAGE", &a.image)?;
+    let image = read_plane("IMAGE", &a.image)?;
     let res = radon(&RadonSpec { image, angles })?;
     if res.max_abs_outside_circle > 0.0 {
         eprintln!(
@@ -129,8 +103,14 @@ fn radon_cmd(a: &RadonArgs) -> Result<()> {
     }
     ensure_dir(&a.out)?;
     write_npy_f64(&a.out.join("sinogram.npy"), &res.sinogram)?;
-    let (lo, hi) = min_max(&res.sinogram);
-    write_preview(&a.out.join("sinogram.png"), &res.sinogram, lo, hi)?;
+    let (lo, hi) = preview_range([&res.sinogram]);
+    write_png(
+        &a.out.join("sinogram.png"),
+        &res.sinogram,
+        IntDepth::Sixteen,
+        lo,
+        hi,
+    )?;
     let summary = serde_json::to_value(&res)?;
     write_json(&a.out.join("summary.json"), &summary)?;
     if a.json {
@@ -149,11 +129,11 @@ fn radon_cmd(a: &RadonArgs) -> Result<()> {
 
 fn reconstruct_cmd(a: &ReconstructArgs) -> Result<()> {
     let angles = AngleGrid::parse("--angles-deg", &a.angles_deg)?;
-    let sinogram = read_array("SINOGRAM", &a.sinogram)?;
+    let sinogram = read_plane("SINOGRAM", &a.sinogram)?;
     let truth = a
         .truth
         .as_ref()
-        .map(|p| read_array("--truth", p))
+        .map(|p| read_plane("--truth", p))
         .transpose()?;
     let spec = ReconstructSpec {
         sinogram,
@@ -172,9 +152,15 @@ fn reconstruct_cmd(a: &ReconstructArgs) -> Result<()> {
     let (lo, hi) = if res.psnr_db.is_some() {
         (0.0, 1.0)
     } else {
-        min_max(&res.image)
+        preview_range([&res.image])
     };
-    write_preview(&a.out.join("reconstruction.png"), &res.image, lo, hi)?;
+    write_png(
+        &a.out.join("reconstruction.png"),
+        &res.image,
+        IntDepth::Sixteen,
+        lo,
+        hi,
+    )?;
     let summary = serde_json::to_value(&res)?;
     write_json(&a.out.join("summary.json"), &summary)?;
     if a.json {
@@ -183,7 +169,7 @@ fn reconstruct_cmd(a: &ReconstructArgs) -> Result<()> {
     }
     crate::say!(
         "{} ({} iterations) {}×{} in {:.3} s, data residual {:.4}",
-        a.method_name(),
+        res.method_label(),
         res.iterations,
         res.size,
         res.size,
@@ -196,22 +182,4 @@ fn reconstruct_cmd(a: &ReconstructArgs) -> Result<()> {
     }
     crate::say!("wrote {}", a.out.join("summary.json").display());
     Ok(())
-}
-
-impl ReconstructArgs {
-    fn method_name(&self) -> String {
-        match self.method {
-            TomographyMethod::Fbp => format!(
-                "fbp/{}",
-                serde_json::to_value(self.filter)
-                    .ok()
-                    .and_then(|v| v.as_str().map(String::from))
-                    .unwrap_or_default()
-            ),
-            m => serde_json::to_value(m)
-                .ok()
-                .and_then(|v| v.as_str().map(String::from))
-                .unwrap_or_default(),
-        }
-    }
 }

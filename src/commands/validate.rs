@@ -7,14 +7,11 @@ use crate::cli::ValidateArgs;
 use anyhow::Result;
 
 pub fn run(a: &ValidateArgs) -> Result<()> {
-    let text = std::fs::read_to_string(&a.design).map_err(|e| aperture_io::IoError::Read {
-        path: a.design.display().to_string(),
-        reason: e.to_string(),
-    })?;
+    let (text, _, _) = aperture_io::design::read_text(&a.design)?;
     if aperture_io::lens::is_lens_design(&text) {
         return lens(a);
     }
-    if text.lines().any(|l| l.trim() == "[multiaperture]") {
+    if aperture_io::design::any::is_multiaperture(&text) {
         let d = aperture_io::multiaperture::load(&a.design)?;
         let s = &d.system;
         crate::say!(
@@ -81,13 +78,7 @@ fn lens(a: &ValidateArgs) -> Result<()> {
     let l = &d.lens;
     let fo = aperture_lens::paraxial::first_order(l, l.primary_wavelength_nm)
         .map_err(|e| anyhow::anyhow!("{}: {e}", a.design.display()))?;
-    let mut warnings: Vec<String> = aperture_lens::paraxial::aperture_warnings(l, &fo)
-        .iter()
-        .map(ToString::to_string)
-        .collect();
-    for w in &l.wavelengths_nm {
-        warnings.extend(l.indices(*w).1.iter().map(ToString::to_string));
-    }
+    let warnings = aperture_workflows::lens::prescription_warnings(l, &fo);
     for w in &warnings {
         eprintln!("warning: {}: {w}", a.design.display());
     }
