@@ -1,6 +1,7 @@
 //! Command-line arguments (clap).
 
 use aperture_workflows::superres::{LambdaRule, Method, Register};
+use aperture_workflows::tombo::FrameFormat;
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
@@ -357,16 +358,6 @@ pub struct SuperresArgs {
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
-}
-
-/// `multiaperture simulate --format`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum FrameFormat {
-    /// 32-bit float TIFF (exact).
-    Tiff32,
-    /// 16-bit PNG (clamped to [0, 1]).
-    Png16,
 }
 
 /// `aperture multiaperture analyze`.

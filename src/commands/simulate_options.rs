@@ -2,37 +2,20 @@
 //! depth map, builds the [`SimulateSpec`], calls
 //! [`aperture_workflows::tombo::simulate`] (lenslet geometry, parallax,
 //! fixed pattern: see [`aperture_workflows::tombo::depth`]) and writes the
-//! frames, `shifts.csv`, the truth, the flat field and `summary.json`.
+//! frames, `shifts.csv`, the truth, the flat field
+//! ([`aperture_report::tombo_files`]) and `summary.json`.
 //! Everything is checked and computed before the first write.
 
-use crate::cli::{FrameFormat, SimulateArgs};
-use crate::output::{ensure_dir, write_json, write_text};
+use crate::cli::SimulateArgs;
+use crate::output::{ensure_dir, write_json};
 use anyhow::Result;
-use aperture_io::lightfield::write_stack;
 use aperture_io::scene::{read_depth_npy, read_unit_scene};
-use aperture_io::superres::shifts_csv;
+use aperture_report::tombo_files::write_capture;
 use aperture_workflows::tombo::{
-    depth_map, simulate, Capture, CaptureRunSummary, CaptureSummary, DepthSpec, FixedPatternSpec,
+    depth_map, simulate, CaptureRunSummary, CaptureSummary, DepthSpec, FixedPatternSpec,
     FlatFieldFiles, LensletGeometry, SceneCrop, SimulateSpec, Warning,
 };
-use ndarray::Array2;
 use std::path::Path;
-
-fn write_frame(path: &Path, a: &Array2<f64>, format: FrameFormat) -> Result<()> {
-    match format {
-        FrameFormat::Tiff32 => aperture_io::images::write_tiff_f32(path, a)?,
-        FrameFormat::Png16 => {
-            aperture_io::images::write_png(
-                path,
-                a,
-                aperture_io::images::IntDepth::Sixteen,
-                0.0,
-                1.0,
-            )?;
-        }
-    }
-    Ok(())
-}
 
 /// Reads `--depth` (a 2D float `.npy` of object distances in metres) and
 /// checks it against the one depth rule: `> 0`, `inf` = the sky. (Before,
@@ -50,42 +33,6 @@ fn read_depth(
         map: depth_map(&format!("--depth {file}"), z)?,
         file,
         geometry,
-    })
-}
-
-/// Writes the frames, shifts.csv, the truth and (with `--write-flat-field`)
-/// the flat field; returns the samples outside [0, 1] in the frames.
-fn write_capture(a: &SimulateArgs, cap: &Capture) -> Result<usize> {
-    let ext = match a.format {
-        FrameFormat::Tiff32 => "tiff",
-        FrameFormat::Png16 => "png",
-    };
-    ensure_dir(&a.out)?;
-    let mut names = Vec::new();
-    let mut clamped = 0usize;
-    for (k, (f, _)) in cap.frames.iter().zip(&cap.shifts).enumerate() {
-        let name = format!("frame_{k:02}.{ext}");
-        clamped += f.iter().filter(|v| !(0.0..=1.0).contains(*v)).count();
-        write_frame(&a.out.join(&name), f, a.format)?;
-        names.push(name);
-    }
-    write_text(&a.out.join("shifts.csv"), &shifts_csv(&names, &cap.shifts))?;
-    aperture_io::images::write_png(
-        &a.out.join("truth.png"),
-        &cap.truth,
-        aperture_io::images::IntDepth::Sixteen,
-        0.0,
-        1.0,
-    )?;
-    aperture_io::images::write_tiff_f32(&a.out.join("truth.tiff"), &cap.truth)?;
-    if let (Some(p), true) = (&cap.fixed_pattern, a.write_flat_field) {
-        write_stack(&a.out.join("gain.npy"), &p.gain)?;
-        write_stack(&a.out.join("offset.npy"), &p.offset)?;
-    }
-    Ok(if a.format == FrameFormat::Tiff32 {
-        0
-    } else {
-        clamped
     })
 }
 
@@ -152,7 +99,8 @@ pub fn simulate_cmd(a: &SimulateArgs) -> Result<()> {
     if let (Some(f), true) = (cap.summary.fixed_pattern.as_mut(), a.write_flat_field) {
         f.flat_field = Some(FlatFieldFiles::NPY);
     }
-    let clamped = write_capture(a, &cap)?;
+    ensure_dir(&a.out)?;
+    let clamped = write_capture(&a.out, &cap, a.format, a.write_flat_field)?;
     if clamped > 0 && cap.fixed_pattern.is_some() {
         cap.warnings.push(Warning::Clamped { samples: clamped });
     }

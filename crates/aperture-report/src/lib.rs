@@ -30,3 +30,4 @@ pub mod band_strip;
 pub mod cassi_files;
 pub mod figures;
 pub mod spectral_plots;
+pub mod tombo_files;

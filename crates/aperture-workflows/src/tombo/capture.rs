@@ -136,6 +136,27 @@ impl FlatFieldFiles {
     };
 }
 
+/// The file format of the frames (`multiaperture simulate --format`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum FrameFormat {
+    /// 32-bit float TIFF (exact).
+    Tiff32,
+    /// 16-bit PNG (clamped to [0, 1]).
+    Png16,
+}
+
+impl FrameFormat {
+    /// The extension of the frame files: `tiff` or `png`.
+    pub fn extension(self) -> &'static str {
+        match self {
+            FrameFormat::Tiff32 => "tiff",
+            FrameFormat::Png16 => "png",
+        }
+    }
+}
+
 /// `summary.json` of `multiaperture simulate`: the capture's numbers
 /// (flattened) with the command's own fields: the design's name, where the
 /// scene was cropped, the frame format as given (any value that serialises

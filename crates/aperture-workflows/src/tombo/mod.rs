@@ -10,7 +10,7 @@ pub mod depth;
 
 pub use capture::{
     fixed_pattern_seed, simulate, Capture, CaptureRunSummary, CaptureSummary, DepthSpec,
-    FixedPatternSpec, FixedPatternSummary, FlatFieldFiles, SceneCrop, SimulateSpec,
+    FixedPatternSpec, FixedPatternSummary, FlatFieldFiles, FrameFormat, SceneCrop, SimulateSpec,
 };
 pub use depth::{depth_map, DepthSummary, LensletGeometry, Warning, PARALLAX_SPREAD_LIMIT_PX};
 
