@@ -62,18 +62,7 @@ pub fn ranges(ix: &[usize]) -> String {
 pub fn points_table(axes: &[String], points: &[crate::points::Point]) -> Table {
     let rows: Vec<PointResult> = points
         .iter()
-        .map(|p| PointResult {
-            index: p.index,
-            seed: p.seed,
-            values: p
-                .values
-                .iter()
-                .map(|(k, v)| (k.clone(), Cell::of_toml(v)))
-                .collect(),
-            metrics: Vec::new(),
-            error: None,
-            seconds: 0.0,
-        })
+        .map(|p| PointResult::of_point(p, Vec::new(), None, 0.0))
         .collect();
     let mut t = table(axes, &rows);
     // no work was done: drop the seconds column

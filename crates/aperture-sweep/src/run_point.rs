@@ -29,6 +29,30 @@ pub struct PointResult {
     pub seconds: f64,
 }
 
+impl PointResult {
+    /// The result of point `p`: its index, seed and axis values (as cells),
+    /// with the metrics, error and seconds given.
+    pub fn of_point(
+        p: &crate::points::Point,
+        metrics: Vec<(String, Cell)>,
+        error: Option<String>,
+        seconds: f64,
+    ) -> Self {
+        PointResult {
+            index: p.index,
+            seed: p.seed,
+            values: p
+                .values
+                .iter()
+                .map(|(k, v)| (k.clone(), Cell::of_toml(v)))
+                .collect(),
+            metrics,
+            error,
+            seconds,
+        }
+    }
+}
+
 /// Runs point `p` of `spec`; `base` is the base design's table
 /// ([`crate::points::base_table`]). A point whose design is invalid is an
 /// error (the sweep validates every point first); a workflow that fails
@@ -51,18 +75,12 @@ pub fn run_point(
         Ok(v) => (flatten(&v), None),
         Err(e) => (Vec::new(), Some(e.to_string())),
     };
-    Ok(PointResult {
-        index: p.index,
-        seed: p.seed,
-        values: p
-            .values
-            .iter()
-            .map(|(k, v)| (k.clone(), Cell::of_toml(v)))
-            .collect(),
+    Ok(PointResult::of_point(
+        p,
         metrics,
         error,
-        seconds: start.elapsed().as_secs_f64(),
-    })
+        start.elapsed().as_secs_f64(),
+    ))
 }
 
 fn json(v: &impl serde::Serialize) -> Result<serde_json::Value, SweepError> {
